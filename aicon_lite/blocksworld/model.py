@@ -88,11 +88,15 @@ def _count_bwd(res, ubar):
 count_above.defvjp(_count_fwd, _count_bwd)
 
 
+def clear_from_above(above: jax.Array) -> jax.Array:
+    """Eq. (5), as modified above, from the blocks over each block: Float[n] -> Float[n+1] (table last, 1)."""
+    return jnp.concatenate([(1.0 + above) ** -2, jnp.ones((1,), above.dtype)])
+
+
 def clear_of(on: jax.Array) -> jax.Array:
     """Eq. (5), as modified above: Float[n, n+1] -> Float[n+1] (table last, always 1)."""
     n = on.shape[0]
-    above = count_above(on[:, :n])
-    return jnp.concatenate([(1.0 + above) ** -2, jnp.ones((1,), on.dtype)])
+    return clear_from_above(count_above(on[:, :n]))
 
 
 def on_update(on, clear, a_stack, a_unstack):
@@ -128,8 +132,7 @@ def blocksworld_network(n: int):
                   regime=("clear",), doc="o(X, Y), eq. 6; clear(X) switches how actions act on it")
     net.connection("above", lambda on: count_above(on[:, :n]), inputs=("on",), shape=(n,),
                    doc="blocks over X")
-    net.connection("clear", lambda above: jnp.concatenate([(1.0 + above) ** -2, jnp.ones((1,))]),
-                   inputs=("above",), shape=(n + 1,), doc="c(X), eq. 5 (modified)")
+    net.connection("clear", lambda above: clear_from_above(above), inputs=("above",), shape=(n + 1,), doc="c(X), eq. 5 (modified)")
     net.goal("g", lambda on, pull: jnp.sum(pull * (1.0 - on)), inputs=("on", "pull"), doc="goal relations")
     return net.build(horizon=2)
 
