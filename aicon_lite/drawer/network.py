@@ -19,7 +19,7 @@ Quantities (per tick ``t``; ``prev`` = tick ``t-1``)::
                 x_kin, Sigma_kin <- prev both, x_drawer, Sigma_drawer, w_grasp, prev w_grasp
                             (phi, theta, q, p): handle = p + q * axis(phi, theta); q, phi,
                             theta get process noise while grasped, p while not)
-    connections p_visible <- x_ee, prev x_drawer, prev Sigma_drawer  (handle angle vs field of view)
+    connections p_visible <- x_ee, prev x_drawer          (handle angle vs field of view)
                 w_cam     <- p_visible, prev w_grasp       regime (p_visible):
                             p_visible * (1 - p_grasped) as the camera weight
                 p_grasped <- x_ee, x_hand, x_drawer, Sigma_drawer, prev x_kin, z_grip
@@ -87,7 +87,6 @@ PIX_STD = 2.0              #: px, assumed bearing noise (centroid + detector)
 Q_DRAWER = 0.0005          #: m per tick, handle process noise (not grasped)
 Q_MISS = 0.01              #: m per tick, handle noise while the closed hand misses the believed handle
 IEKF_ITERS = 2             #: iterations of the camera update (bearing-only: linearisation matters)
-DRIFT = 0.0                #: isotropic covariance added per squared camera mean correction
 NIS_GATE = 4.0             #: ~86 % chi^2 (2 dof) bound on the camera innovation before inflating
 Q_RELEASE = 0.10           #: m, handle/q uncertainty added when the grasp is lost
 Q_Q = 0.002                #: m per tick, q process noise while grasped
@@ -167,32 +166,16 @@ def f_x_hand(x, a, z, real):
     return pred + real * (z - pred)
 
 
-def f_p_visible(x_drawer_prev, x_ee, calib, par: NetParams, Sigma_prev=None):
-    """Expected visibility of the whole bar under the handle belief N(x_drawer, Sigma).
-
-    The windows on the handle's angles from the optical axis (the authors' form, DESIGN §3)
-    are widened by the belief's angular spread, ``soft = sqrt(0.08^2 + sigma^2 / depth^2)``
-    (a Gaussian blur of the window, to first order): a certain handle has sharp edges, an
-    uncertain one close to the camera is "maybe in view" over a wide range, so the
-    gradient back into view stays strong exactly when the robot has lost the handle
-    (e.g. after a missed grasp right at the bar, where the in-hand camera cannot see it).
-    """
-    pc, Rc = camera_pose(x_ee, calib)
-    v = Rc.T @ (x_drawer_prev - pc)
+def f_p_visible(x_drawer_prev, x_ee, calib, par: NetParams):
+    v = to_cam(x_drawer_prev, x_ee, calib)
     z = jnp.maximum(v[2], 1e-3)
     ax, ay = jnp.arctan2(v[0], z), jnp.arctan2(v[1], z)
-    if Sigma_prev is None:
-        sx = sy = 0.08
-    else:
-        Sc = Rc.T @ Sigma_prev @ Rc
-        sx = jnp.sqrt(0.08 ** 2 + Sc[0, 0] / (z * z + 1e-6))
-        sy = jnp.sqrt(0.08 ** 2 + Sc[1, 1] / (z * z + 1e-6))
     # the whole bar must be in view (a truncated blob's centroid is biased and unused)
     half_bar = jnp.arctan(BAR_HALF / z)
     front = _window(jax.nn.relu(0.06 - v[2]), 0.0, 0.03)
-    # soft windows: the gradient must still point back into view from far outside
-    return front * _window(jnp.sqrt(ax * ax + 1e-8) + half_bar, 0.95 * par.half_fov_x, sx) * \
-        _window(ay, 0.9 * par.half_fov_y, sy)
+    # soft windows (0.08 rad): the gradient must still point back into view from far outside
+    return front * _window(jnp.sqrt(ax * ax + 1e-8) + half_bar, 0.95 * par.half_fov_x, 0.08) * \
+        _window(ay, 0.9 * par.half_fov_y, 0.08)
 
 
 def grasp_quality(x_ee, x_hand, x_drawer, Sigma, x_kin, calib, enclose=1.0):
@@ -284,12 +267,8 @@ def _drawer_update(x, P, a_ee, x_ee, w_cam, w_grasp_prev, z_cam, z_grip, z_hand,
     P = P + w_cam * jax.nn.relu(1.0 - NIS_GATE / (nis + 1e-9)) * (nu @ nu) * depth ** 2 * jnp.eye(3)
     b = ekf_update(Gaussian(x, P), z_g, lambda y: y, R_GRASP ** 2 * jnp.eye(3), real * z_grip)
     # camera bearing; zero innovation in decisions (predicted measurement z = h(x))
-    x_pre = b.mean
     b = ekf_update_predicted(b, z_cam, h, r2 * jnp.eye(2), w_cam, real)
-    # drift: a static handle whose mean the camera keeps correcting has moved; the camera
-    # sees only the part across the ray, so assume as much motion in every direction
-    dx = b.mean - x_pre
-    return b.mean, b.cov + (DRIFT * (dx @ dx) + SIG_MIN) * jnp.eye(3)
+    return b.mean, b.cov + SIG_MIN * jnp.eye(3)
 
 
 def _kin_update(k, P, a_ee, x_drawer, Sigma_drawer, w_grasp_prev, z_grip, real):
@@ -366,9 +345,8 @@ def declare(par: NetParams = NetParams()) -> Network:
                   doc="EE pose (EKF on twists + proprioception)")
     net.component("x_hand", lambda x, a, z, r: f_x_hand(x, a, z[0] * jnp.ones(1), r),
                   inputs=(prev("x_hand"), "a_hand", "z_hand", "real"), shape=(1,), doc="hand 0 closed .. 1 open")
-    net.connection("p_visible", lambda x, S, e, c: f_p_visible(x, e, c, par, S),
-                   inputs=(prev("x_drawer"), prev("Sigma_drawer"), "x_ee", "calib"), shape=(),
-                   doc="handle inside the field of view (expected under the handle belief)")
+    net.connection("p_visible", functools.partial(f_p_visible, par=par),
+                   inputs=(prev("x_drawer"), "x_ee", "calib"), shape=(), doc="handle inside the field of view")
     net.connection("w_cam", f_w_cam, inputs=("p_visible", prev("w_grasp"), "w_det", "real"), shape=(),
                    regime=("p_visible",), doc="camera -> handle interconnection weight")
     drawer_inputs = (prev("x_drawer"), prev("Sigma_drawer"), "a_ee", "x_ee", "w_cam",
@@ -421,7 +399,7 @@ def calib_vector(R0: np.ndarray, camera) -> np.ndarray:
 
 
 MAX_OPENING = 0.08         #: m, finger distance of a fully open hand
-HAND_BAR = (0.012, 0.035)  #: m, finger opening that says "closed on the bar" (bar diameter 22 mm)
+HAND_BAR = (0.017, 0.030)  #: m, finger opening that says "closed on the bar" (bar diameter 22 mm)
 
 
 def _sig(x: float) -> float:
@@ -437,7 +415,7 @@ def grasp_evidence(obs) -> float:
     o = obs.gripper_opening
     stopped = _sig((o - obs.hand_command * MAX_OPENING - 0.002) / 0.001)
     lo, hi = HAND_BAR
-    return float(stopped * _sig((o - lo) / 0.002) * _sig((hi - o) / 0.002))
+    return float(stopped * _sig((o - lo) / 0.001) * _sig((hi - o) / 0.001))
 
 
 def sensed_from_obs(obs, R0: np.ndarray, calib: np.ndarray, real: float = 1.0, target: float = TARGET_Q) -> dict:
