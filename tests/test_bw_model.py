@@ -95,13 +95,18 @@ def _fig2a():
 
 
 def test_fig2a_solves_with_only_the_needed_blocks():
+    """The paper's fig. 2a move for move, at every seed: B, G off R (subgoal c(R)), C off O (c(O)), R on O.
+
+    Orange/magenta/teal are never touched. R is cleared before O although O carries fewer blocks:
+    the goal's "R leaves the table" half (goals module docstring) adds to the subgoal c(R) only.
+    """
+    R, G, B, O, C = range(5)
     u, g = _fig2a()
-    plan, reason, _ = solve(u, g)
-    assert reason == "goal reached" and is_goal(apply_plan(u, plan), g)
-    assert len(plan) == 4 == optimal_length(u, g)
-    assert {b for b, _ in plan} == {0, 1, 2, 4}  # R, G, B, C move; orange/magenta/teal are ignored
-    assert plan[-1] == (0, 3)  # the last move is the goal relation R on O
-    assert plan.index((2, -1)) < plan.index((1, -1))  # B comes off before G
+    assert optimal_length(u, g) == 4
+    for seed in range(8):
+        plan, reason, _ = solve(u, g, seed=seed)
+        assert reason == "goal reached" and is_goal(apply_plan(u, plan), g)
+        assert plan == [(B, -1), (G, -1), (C, -1), (R, O)], (seed, plan)
 
 
 def test_fig2b_naive_goal_conflict_and_interconnected_fix():

@@ -114,7 +114,10 @@ def nominal_unstack(known):
     """Second-tick unstack signal: 1 only for stacked pairs that the goal does not hold.
 
     (Unstacking a pair the goal wants kept is never a live option; leaving it
-    in would make "cover X so that X cannot be unstacked" look useful.)
+    in would make "cover X so that X cannot be unstacked" look useful.) The table
+    column is included: taking X off the table is the first half of any move of a
+    block standing on it, gated by ``c(X)`` alone as in eq. (6); the interconnected
+    goal's "X leaves its support" half acts through this term (:mod:`goals`).
     """
     return jax.lax.stop_gradient(known["on"] * (known["pull"] <= 0))
 
@@ -132,7 +135,7 @@ def blocksworld_network(n: int):
                   regime=("clear",), doc="o(X, Y), eq. 6; clear(X) switches how actions act on it")
     net.connection("above", lambda on: count_above(on[:, :n]), inputs=("on",), shape=(n,),
                    doc="blocks over X")
-    net.connection("clear", lambda above: clear_from_above(above), inputs=("above",), shape=(n + 1,), doc="c(X), eq. 5 (modified)")
+    net.connection("clear", clear_from_above, inputs=("above",), shape=(n + 1,), doc="c(X), eq. 5 (modified)")
     net.goal("g", lambda on, pull: jnp.sum(pull * (1.0 - on)), inputs=("on", "pull"), doc="goal relations")
     return net.build(horizon=2)
 

@@ -75,7 +75,7 @@ def _scores(net, under, goal, valid, interconnected, mode, flags, enabled):
     on = on_matrix(under)
     state = {"on": on, "clear": clear_of(on)}
     zeros = jnp.zeros((n, n + 1), jnp.float32)
-    pull = pull_weights(under, goal, valid, interconnected)
+    pull = pull_weights(under, goal, valid, interconnected, state["clear"])
     grads = net.gradients_pure(state, {"a_stack": zeros, "a_unstack": zeros}, {"pull": pull}, flags)
     P = len(net.paths)
     # Reductions over the few paths are written out: XLA's CPU reduce over a leading axis of a
