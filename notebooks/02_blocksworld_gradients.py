@@ -18,7 +18,9 @@
 # planner: every move is the one whose **steepest path gradient** is largest.
 #
 # The example is the paper's fig. 2a: three towers, and the only goal is
-# *red on orange* (`o(R, O)`). Everything else is "don't care".
+# *red on orange* (`o(R, O)`). Everything else is "don't care". The paper's figure
+# takes B and G off R (subgoal `c(R)`), then C off O (subgoal `c(O)`), then puts R on
+# O; the solver below makes exactly these moves.
 
 # %%
 import matplotlib.pyplot as plt
@@ -87,6 +89,20 @@ plt.show()
 # factor `∂o/∂c(X) = c(Y) − 1` is ≈ 0 and the unstack path dies; as the authors do,
 # the second tick's stack signal is 1 only for pairs not yet stacked and its unstack
 # signal 1 only for stacked pairs the goal does not hold.
+#
+# ## The goal's second half: R leaves the table
+#
+# A block stands on exactly one thing, so `R on O` also means "R no longer on its
+# current support" — here the table. The interconnected goal (`goals` module) gives
+# that relation a negative weight, `pull(R, table) = −0.6 · w · c(O)` (w = 2 is the
+# weight of `R on O`; `c(O)` is read from the state). It matters for the *order* of
+# the subgoals. In eq. (6) the stack term `c(X) c(Y) a_stack` treats the mover R and
+# the destination O alike, so on its own "clear R" scores `w c(O) |c′(R)|` and
+# "clear O" `w c(R) |c′(O)|`: with O under one block and R under two, C off O would
+# win (`1/18` against `1/27`). Only the unstack term `− c(X) a_unstack` depends on the
+# mover's clear alone, and the leave half acts through it — eq. (8) exactly as
+# printed, with `∂o(R, table)/∂c(R) = −1`. "Clear R" then scores `1.6 · w c(O) |c′(R)|
+# = 0.059`, a little more than "clear O" (`0.056`): B comes off first, as in the figure.
 
 # %% tags=["nbval-check-output"]
 s = step_gradients(start, goal)
@@ -94,6 +110,8 @@ c = np.asarray(clear_of(on_matrix(start)))
 print("c(X) at the start:", "  ".join(f"{b} {c[k]:.3f}" for k, b in enumerate(NAMES)))
 print("winning move:", NAMES[s.move[0]], "->", "table" if s.move[1] < 0 else NAMES[s.move[1]],
       "| path:", s.labels[s.path])
+print("goal weights of R: R on O", s.pull[R, O], "| R on table", round(float(s.pull[R, 8]), 3))
+print(f"unstack via clear: B off G (clear R) {s.descent[3, 1, B, G]:.4f} | C off O (clear O) {s.descent[3, 1, C, O]:.4f}")
 
 # %% [markdown]
 # ## The gradient matrices of the first step
@@ -113,9 +131,12 @@ plt.show()
 #   C, so `c(R) c(O) = 1/9 · 1/4` — a small, infeasible pull (no black square).
 # - **stack via clear**: stacking anything onto a block covers it, and covered blocks
 #   cannot move or receive R next tick: all red, never a descent direction here.
-# - **unstack direct**: unstacking R off G — but R is not on G; nothing useful.
+# - **unstack direct**: the leave half pulls R off the table — not a move the world
+#   has (there is no black square); nothing useful.
 # - **unstack via clear (eq. 8)**: taking C off O or B off G raises `clear(O)` or
-#   `clear(R)`. C off O is larger (O is covered by one block, R by two), so C goes first.
+#   `clear(R)`. `clear(R)` counts for both halves of the goal (R on O, R off the
+#   table), `clear(O)` only for the first, so B off G wins although R is the more
+#   covered block.
 #
 # ## The moves
 #
@@ -125,6 +146,7 @@ plt.show()
 plan, reason, moves = trace(start, goal)
 print("\n".join(describe(moves, NAMES)))
 print(reason, "in", len(plan), "moves; optimal:", optimal_length(start, goal))
+print("the same moves at seeds 0-9:", all(trace(start, goal, seed=k)[0] == plan for k in range(10)))
 
 # %%
 fig = draw_plan_paths(start, moves, None, NAMES, title="fig. 2a regenerated: each move and the path that won it")
@@ -132,8 +154,9 @@ plt.show()
 
 # %% [markdown]
 # The orange-red/magenta/teal tower is never touched: no path of the goal leads
-# through it. Three moves come from the unstack path (subgoals "clear O", "clear R"
-# twice), the last from the stack path. The winning path per move, on the network:
+# through it. Three moves come from the unstack path (subgoals "clear R" twice, then
+# "clear O"), the last from the stack path — the paper's fig. 2a move for move. The
+# winning path per move, on the network:
 
 # %%
 fig, axes = plt.subplots(1, len(moves), figsize=(4.2 * len(moves), 2.6))
@@ -145,8 +168,9 @@ plt.show()
 # %% [markdown]
 # ## After the first move
 #
-# With C on the table O is clear, and the matrices change: the stack pull on `R on O`
-# grows (only R is covered now), and the unstack path points at B, the top of R's tower.
+# With B on the table, R and O are each under one block. The stack pull on `R on O`
+# grows (`c(R)` rose from 1/9 to 1/4), and of the two unstack moves G off R now wins
+# clearly (0.2 against 0.125 for C off O): at equal depth only the leave half decides.
 
 # %%
 fig = draw_step_gradients(step_gradients(moves[1].before, goal), NAMES)

@@ -76,11 +76,14 @@ plt.show()
 # Let the goal read the state: a goal relation pulls only when its lower block is
 # already in its final place, and lower relations pull harder ("lowest unstacked
 # block first", weight `1 + 1/(1 + depth)`). `B on G` does not pull until `G on R`
-# holds, so there is nothing to compete with.
+# holds, so there is nothing to compete with. The goal also states the other half
+# of `G on R`: G must leave the table, a negative weight `−0.6 · w · c(R) = −0.9` on
+# `o(G, table)` (last column; it orders the subgoals "clear G" before "clear R", see
+# `02` and the `goals` module, and changes nothing here, where all is clear).
 
 # %% tags=["nbval-check-output"]
 s = step_gradients(flat, tower, goal_kind="interconnected")
-print("interconnected pull weights:\n", s.pull)
+print("interconnected pull weights:\n", np.round(s.pull, 3))
 print("stack gradients: G on R", s.descent[0, 0, G, R], "| B on G", s.descent[0, 0, B, G])
 print("plans over seeds 0-5:", {tuple(trace(flat, tower, seed=k)[0]) for k in range(6)})
 
@@ -167,7 +170,7 @@ for problem, g, name in ((flat, tower, "fig. 2b"), (sussman, sussman_goal, "Suss
 # %% [markdown]
 # Fig. 2b still works (it only stacks), and so does Sussman: C's own goal is the
 # table, and `a_stack(C, table)` is a direct stack path. Fig. 2a stalls at once: only
-# the unstack path through `clear` asks to take C off O.
+# the unstack path through `clear` asks to take B off G or C off O.
 #
 # ## Ablation 2: the sum of all paths — cancellation
 #
