@@ -118,9 +118,11 @@ print(summary_table(rows))
 #
 # | condition | start / task |
 # |---|---|
-# | `start-left`, `start-right` | the arm's first joint turned by ±0.35 rad: handle off to the side |
-# | `start-up` | the wrist tilted by 0.45 rad: the handle starts outside the camera's view |
+# | `start-left`, `start-right` | the arm's first joint turned by +0.6 / -0.45 rad: handle out of view to the side |
+# | `start-up` | the wrist tilted by 0.6 rad: the handle starts below the camera's view |
 # | `task-open10`, `task-open30` | the goal's target is 10 cm / 30 cm instead of 20 cm |
+#
+# In all three starts the prior is 4 cm off (std 3 cm): the handle must be seen before a grasp can work.
 
 # %%
 fig6_dir = PRECOMPUTED / "fig6"

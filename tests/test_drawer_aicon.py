@@ -157,12 +157,13 @@ def test_behaviour_e_recovers_after_heavy_disturbance(heavy_log):
 
 
 def test_behaviour_b_brings_handle_back_into_view():
-    """(b): the handle starts outside the field of view; the robot turns it back into view."""
+    """(b): the handle starts outside the field of view (and the prior is 4 cm off); the robot
+    turns it back into view."""
     sc, _ = condition("start-up")
     log = run_episode("aicon", sc, seed=0, time_limit=4.0)
     pv, det, vis = log.column("p_visible"), log.column("detected"), log.column("visible")
     assert vis[0] < 0.5 and det[0] < 0.5, "starts with the handle outside the view"
-    assert pv[:25].max() > 0.8 and det[:25].max() > 0.5, "in view and detected within 1 s"
+    assert pv[:50].max() > 0.8 and det[:50].max() > 0.5, "in view and detected within 2 s"
 
 
 def test_alternative_target_is_a_sensed_input():

@@ -38,18 +38,22 @@ def condition(name: str):
         return load_scenario("default").replace(name="nominal", randomize=load_scenario("randomized").randomize), TARGET
     if name in base:
         return load_scenario(base[name]), TARGET
-    if name.startswith("start-"):  # ablation start configurations (fig. 6)
+    if name.startswith("start-"):  # ablation start configurations (fig. 6): the handle starts
+        # out of view and the prior is off by ~4 cm (std 3 cm): the robot must first bring the
+        # handle into view and localise it (behaviours a, b) before a grasp can work
+        from .scenario import Prior
         sc = load_scenario("default")
         q0 = list(DEFAULT_Q0)
-        if name == "start-left":      # handle off to the side
-            q0[0] += 0.35
+        if name == "start-left":      # arm turned left: handle out of view to the side
+            q0[0] += 0.6
         elif name == "start-right":
-            q0[0] -= 0.35
-        elif name == "start-up":      # camera tilted away: handle starts outside the view
-            q0[5] -= 0.45
+            q0[0] -= 0.45
+        elif name == "start-up":      # camera tilted up: handle below the view
+            q0[5] -= 0.6
         else:
             raise ValueError(f"unknown start condition {name!r}")
-        return sc.replace(name=name, robot_q0=tuple(q0)), TARGET
+        prior = Prior(handle_offset=(0.0, 0.03, 0.025), handle_cov=((9e-4, 0, 0), (0, 9e-4, 0), (0, 0, 9e-4)))
+        return sc.replace(name=name, robot_q0=tuple(q0), prior=prior), TARGET
     if name.startswith("task-"):      # alternative tasks (fig. 6): another target opening
         sc = load_scenario("default")
         if name == "task-open10":
