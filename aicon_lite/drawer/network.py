@@ -255,6 +255,10 @@ def _drawer_update(x, P, a_ee, x_ee, w_cam, w_grasp_prev, z_cam, z_grip, z_hand,
     miss = real * (1.0 - z_grip) * jax.nn.sigmoid((ENCLOSE_CMD - z_hand) / 0.03) / (1.0 + (d @ d) / NEAR ** 2)
     P = P + ((1.0 - real * w_grasp_prev) * Q_DRAWER ** 2 + release * Q_RELEASE ** 2
              + miss * Q_MISS ** 2) * jnp.eye(3)
+    # ... and not behind the fingers either: the hand swept that space on its way in, so the
+    # belief is truncated to the half-space ahead of the grasp point (moment-matched
+    # truncated Gaussian along the approach direction n; inverse Mills ratio lam)
+    x, P = truncate_ahead(x, P, z_g, R[:, 2], miss)
     # camera innovation inconsistent with the belief (NIS above the gate NIS_GATE,
     # real ticks): the handle moved (a disturbance) -> inflate by the discrepancy, in all
     # directions (the ray's depth included), so that triangulation is worth it again
@@ -290,6 +294,20 @@ def _kin_update(k, P, a_ee, x_drawer, Sigma_drawer, w_grasp_prev, z_grip, real):
 
     b = ekf_update(Gaussian(k, P), x_drawer, h, Sigma_drawer + R_KIN ** 2 * jnp.eye(3))
     return b.mean, b.cov + SIG_MIN * jnp.eye(6)
+
+
+def truncate_ahead(x, P, b, n, weight):
+    """Moment-matched N(x, P) conditioned on ``(y - b) . n >= 0``, blended by ``weight``.
+
+    With ``s^2 = n' P n`` and ``a = (b - x) . n / s``: the mean moves by ``P n lam / s`` and
+    the variance along ``n`` shrinks by ``1 + a lam - lam^2``, ``lam = phi(a) / (1 - Phi(a))``
+    (the standard truncated-normal moments, applied through the regression ``P n / s^2``).
+    """
+    s = jnp.sqrt(n @ P @ n + 1e-12)
+    a = jnp.clip((b - x) @ n / s, -8.0, 5.0)
+    lam = jnp.exp(-0.5 * a * a) / jnp.sqrt(2.0 * jnp.pi) / (0.5 * jax.lax.erfc(a / jnp.sqrt(2.0)))
+    Pn = P @ n
+    return x + weight * Pn * lam / s, P + weight * jnp.outer(Pn, Pn) / (s * s) * (a * lam - lam * lam)
 
 
 def ekf_update_predicted(belief: Gaussian, z, h, R, weight, real) -> Gaussian:
