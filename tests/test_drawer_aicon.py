@@ -169,3 +169,24 @@ def test_behaviour_b_brings_handle_back_into_view():
 def test_alternative_target_is_a_sensed_input():
     ctrl = AiconController.named("aicon", target=0.10)
     assert ctrl.target == 0.10
+
+
+def test_missed_grasp_truncation_matches_sampled_truncated_gaussian():
+    """``truncate_ahead`` (full weight) against samples of N(x, P) kept where (y - b).n >= 0."""
+    rng = np.random.default_rng(0)
+    A = rng.normal(size=(3, 3)) * 0.02
+    P = A @ A.T + 1e-4 * np.eye(3)
+    x = np.array([0.6, 0.05, 0.7])
+    n = np.array([1.0, 0.2, -0.1]) / np.linalg.norm([1.0, 0.2, -0.1])
+    for shift in (-0.01, 0.0, 0.02):  # boundary behind, at and ahead of the mean
+        b = x + shift * n
+        y = rng.multivariate_normal(x, P, size=400_000)
+        keep = y[(y - b) @ n >= 0]
+        m, S = N.truncate_ahead(jax.numpy.asarray(x), jax.numpy.asarray(P), jax.numpy.asarray(b),
+                                jax.numpy.asarray(n), 1.0)
+        np.testing.assert_allclose(np.asarray(m), keep.mean(axis=0), atol=6e-4)
+        np.testing.assert_allclose(np.asarray(S), np.cov(keep.T), atol=2e-5)
+    # weight 0 leaves the belief alone
+    m0, S0 = N.truncate_ahead(jax.numpy.asarray(x), jax.numpy.asarray(P), jax.numpy.asarray(x), jax.numpy.asarray(n), 0.0)
+    np.testing.assert_allclose(np.asarray(m0), x, rtol=1e-6)
+    np.testing.assert_allclose(np.asarray(S0), P, rtol=1e-5)
