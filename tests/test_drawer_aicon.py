@@ -190,3 +190,15 @@ def test_missed_grasp_truncation_matches_sampled_truncated_gaussian():
     m0, S0 = N.truncate_ahead(jax.numpy.asarray(x), jax.numpy.asarray(P), jax.numpy.asarray(x), jax.numpy.asarray(n), 0.0)
     np.testing.assert_allclose(np.asarray(m0), x, rtol=1e-6)
     np.testing.assert_allclose(np.asarray(S0), P, rtol=1e-5)
+
+
+def test_wilson_interval_contains_the_rate_and_matches_the_formula():
+    """95 % Wilson interval: contains k/n (also at k = 0, n, where rounding bit the plots) and
+    agrees with the closed form at an interior point (Wilson 1927; 8/10 -> [0.490, 0.943])."""
+    from aicon_lite.drawer.experiments import wilson
+
+    for n in range(1, 201):
+        for k in (0, n // 3, n):
+            lo, hi = wilson(k, n)
+            assert 0.0 <= lo <= k / n <= hi <= 1.0
+    np.testing.assert_allclose(wilson(8, 10), (0.4902, 0.9433), atol=5e-4)

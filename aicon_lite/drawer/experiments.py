@@ -160,7 +160,8 @@ def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
     den = 1 + z * z / n
     c = (p + z * z / (2 * n)) / den
     h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
-    return (max(0.0, c - h), min(1.0, c + h))
+    # clamped to contain p: at k = n (or 0) rounding can put the bound a hair inside p
+    return (max(0.0, min(p, c - h)), min(1.0, max(p, c + h)))
 
 
 # ------------------------------------------------------------------ evaluation
