@@ -112,13 +112,14 @@ class AiconController:
         mean, cov, axis, axis_cov = prior
         self.R0 = np.asarray(obs.ee_rot, float)
         self.calib = N.calib_vector(self.R0, obs.camera)
+        self.f_rest = obs.ft_world()[:3]  # the hand's weight, as the wrist sensor reads it at rest
         self.state = {k: jnp.asarray(v) for k, v in N.initial_state(obs, mean, cov, axis, axis_cov).items()}
         self.action = {"a_ee": jnp.zeros(6), "a_hand": jnp.zeros(1)}
         self.zero = dict(self.action)
         self.key = jax.random.PRNGKey(self.seed)
 
     def step(self, obs) -> Decision:
-        sensed = N.sensed_from_obs(obs, self.R0, self.calib, real=1.0, target=self.target)
+        sensed = N.sensed_from_obs(obs, self.R0, self.calib, real=1.0, target=self.target, f_rest=self.f_rest)
         self.state, vals = self.c.tick(self.state, self.action, sensed)
         vals_np = {k: np.asarray(v) for k, v in vals.items() if k not in ("calib",)}
         stop = _check(vals_np)

@@ -8,14 +8,16 @@ Quantities (per tick ``t``; ``prev`` = tick ``t-1``)::
     sensed      z_ee (6: TCP position + rotation vector w.r.t. the start orientation)
                 z_hand (hand opening command 0..1)   z_grip (grasp evidence 0..1, from the
                 hand: closed command but fingers stopped at the bar's width)
+                z_block (contact evidence: wrist force far from the hand's weight at rest)
                 z_cam (2: bearing as normalised image coords x/z, y/z)   w_det (detector
                 weight: 1 detected, 0 none or truncated)   calib (21: start orientation, camera extrinsics)   real (1/0)
     components  x_ee      <- prev x_ee, a_ee, z_ee                     (EKF, proprioception)
                 x_hand    <- prev x_hand, a_hand, z_hand
                 x_drawer, Sigma_drawer <- prev both, a_ee, x_ee, w_cam, prev w_grasp,
-                            z_cam, z_grip  (handle position: camera bearing update weighted
-                            by w_cam; moves with the EE by prev w_grasp; EE "measurement" by
-                            the grasp evidence)
+                            z_cam, z_grip, z_block  (handle position: camera bearing update
+                            weighted by w_cam; moves with the EE by prev w_grasp; EE
+                            "measurement" by the grasp evidence; a missed grasp / a blocked
+                            open hand truncate the belief ahead of / behind the grasp point)
                 x_kin, Sigma_kin <- prev both, x_drawer, Sigma_drawer, w_grasp, prev w_grasp
                             (phi, theta, q, p): handle = p + q * axis(phi, theta); q, phi,
                             theta get process noise while grasped, p while not)
@@ -242,7 +244,7 @@ def f_w_grasp(p_grasped):
     return p_grasped * (W_LIN + (1.0 - W_LIN) * p_grasped)
 
 
-def _drawer_update(x, P, a_ee, x_ee, w_cam, w_grasp_prev, z_cam, z_grip, z_hand, calib, real, par):
+def _drawer_update(x, P, a_ee, x_ee, w_cam, w_grasp_prev, z_cam, z_grip, z_hand, z_block, calib, real, par):
     # prediction: the handle moves with the commanded EE velocity while grasped (grasp
     # established in the previous tick); noise, more right after the grasp is lost
     x = x + w_grasp_prev * DT * a_ee[:3] * V_MAX
@@ -259,6 +261,12 @@ def _drawer_update(x, P, a_ee, x_ee, w_cam, w_grasp_prev, z_cam, z_grip, z_hand,
     # belief is truncated to the half-space ahead of the grasp point (moment-matched
     # truncated Gaussian along the approach direction n; inverse Mills ratio lam)
     x, P = truncate_ahead(x, P, z_g, R[:, 2], miss)
+    # an ungrasped hand blocked by contact (the wrist force far from the hand's weight) has
+    # run into the drawer: the bar is not further ahead than the grasp point
+    # (with the hand open, near the believed bar only: closed fingertips that touch the bar
+    # say it is just ahead, and contact far from the belief is something else)
+    blocked = z_block * (1.0 - z_grip) * jax.nn.sigmoid((z_hand - ENCLOSE_CMD) / 0.03)
+    x, P = truncate_ahead(x, P, z_g, -R[:, 2], real * blocked / (1.0 + (d @ d) / NEAR ** 2))
     # camera innovation inconsistent with the belief (NIS above the gate NIS_GATE,
     # real ticks): the handle moved (a disturbance) -> inflate by the discrepancy, in all
     # directions (the ray's depth included), so that triangulation is worth it again
@@ -354,6 +362,7 @@ def declare(par: NetParams = NetParams()) -> Network:
     net.sensed("z_ee", (6,), doc="TCP position and rotation vector w.r.t. the start orientation")
     net.sensed("z_hand", (1,), doc="hand opening command 0..1")
     net.sensed("z_grip", (), doc="grasp evidence from the hand (0..1)")
+    net.sensed("z_block", (), doc="contact evidence: the wrist force departs from the hand's weight (0..1)")
     net.sensed("z_cam", (2,), doc="handle bearing, normalised image coordinates")
     net.sensed("w_det", (), doc="detector weight (0 none, 0.3 truncated, 1 detected)")
     net.sensed("calib", (21,), doc="start orientation R0 (9), camera position (3) and rotation (9) in EE")
@@ -368,7 +377,7 @@ def declare(par: NetParams = NetParams()) -> Network:
     net.connection("w_cam", f_w_cam, inputs=("p_visible", prev("w_grasp"), "w_det", "real"), shape=(),
                    regime=("p_visible",), doc="camera -> handle interconnection weight")
     drawer_inputs = (prev("x_drawer"), prev("Sigma_drawer"), "a_ee", "x_ee", "w_cam",
-                     prev("w_grasp"), "z_cam", "z_grip", "z_hand", "calib", "real")
+                     prev("w_grasp"), "z_cam", "z_grip", "z_hand", "z_block", "calib", "real")
     def drawer(*a):
         a = list(a)
         a[8] = a[8][0]  # z_hand (1,) -> scalar
@@ -417,7 +426,7 @@ def calib_vector(R0: np.ndarray, camera) -> np.ndarray:
 
 
 MAX_OPENING = 0.08         #: m, finger distance of a fully open hand
-HAND_BAR = (0.017, 0.030)  #: m, finger opening that says "closed on the bar" (bar diameter 22 mm)
+HAND_BAR = (0.018, 0.030)  #: m, finger opening that says "closed on the bar" (bar diameter 22 mm)
 
 
 def _sig(x: float) -> float:
@@ -431,13 +440,27 @@ def grasp_evidence(obs) -> float:
     and the measured opening is about the bar's diameter (22 mm).
     """
     o = obs.gripper_opening
-    stopped = _sig((o - obs.hand_command * MAX_OPENING - 0.002) / 0.001)
+    stopped = _sig((o - obs.hand_command * MAX_OPENING - 0.003) / 0.001)
     lo, hi = HAND_BAR
     return float(stopped * _sig((o - lo) / 0.001) * _sig((hi - o) / 0.001))
 
 
-def sensed_from_obs(obs, R0: np.ndarray, calib: np.ndarray, real: float = 1.0, target: float = TARGET_Q) -> dict:
-    """The network's sensed inputs from one :class:`Observation` (nothing else)."""
+CONTACT_N = (30.0, 3.0)    #: N: wrist force change (vs. the hand's weight at rest) that says "blocked", and its softness
+
+
+def contact_evidence(obs, f_rest) -> float:
+    """Contact evidence from the wrist F/T: the world-frame force departs from the one at
+    rest (the hand's weight, read at reset) by well over what pulling the drawer needs."""
+    if f_rest is None:
+        return 0.0
+    df = float(np.linalg.norm(obs.ft_world()[:3] - np.asarray(f_rest, float)))
+    return _sig((df - CONTACT_N[0]) / CONTACT_N[1])
+
+
+def sensed_from_obs(obs, R0: np.ndarray, calib: np.ndarray, real: float = 1.0, target: float = TARGET_Q,
+                    f_rest=None) -> dict:
+    """The network's sensed inputs from one :class:`Observation` (nothing else; ``f_rest``:
+    the wrist force at reset, read from an earlier observation)."""
     r = rot_log_np(np.asarray(obs.ee_rot) @ np.asarray(R0).T)
     det = obs.detection
     if det is not None and det.detected:
@@ -448,7 +471,8 @@ def sensed_from_obs(obs, R0: np.ndarray, calib: np.ndarray, real: float = 1.0, t
         z_cam, w = np.zeros(2), 0.0
     f32 = np.float32
     return {"z_ee": np.concatenate([obs.ee_pos, r]).astype(f32), "z_hand": np.array([obs.hand_command], f32),
-            "z_grip": f32(grasp_evidence(obs)), "z_cam": z_cam.astype(f32), "w_det": f32(w),
+            "z_grip": f32(grasp_evidence(obs)), "z_block": f32(contact_evidence(obs, f_rest)),
+            "z_cam": z_cam.astype(f32), "w_det": f32(w),
             "calib": calib, "real": f32(real), "target": f32(target)}
 
 
