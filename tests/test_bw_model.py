@@ -7,9 +7,9 @@ import pytest
 
 from aicon_lite.blocksworld.generate import random_state
 from aicon_lite.blocksworld.goals import final_mask, pull_weights
-from aicon_lite.blocksworld.model import blocksworld_network, clear_of, count_above, on_matrix
+from aicon_lite.blocksworld.model import clear_of, count_above, on_matrix
 from aicon_lite.blocksworld.optimal import optimal_length
-from aicon_lite.blocksworld.solver import _network, _scores, _toggles, solve, solve_batch
+from aicon_lite.blocksworld.solver import _network, solve, solve_batch
 from aicon_lite.blocksworld.state import FREE, apply_plan, from_towers, in_final_position, is_goal
 
 

@@ -9,7 +9,6 @@ import jax
 import numpy as np
 import pytest
 
-from aicon_lite import fast_mode
 from aicon_lite.drawer import network as N
 from aicon_lite.drawer.controller import AiconController, decider, prior_belief
 from aicon_lite.drawer.env import DrawerEnv

@@ -326,7 +326,7 @@ def test_video_and_stills(env, tmp_path):
             for _ in range(3):
                 obs, _ = env.step(np.zeros(6), 0.0)
                 w.append(side_by_side(env.render_overview(160, 120), obs.image))
-        out = list(tmp_path.glob(f"v.*"))
+        out = list(tmp_path.glob("v.*"))
         assert out and all(p.stat().st_size > 0 for p in out)
 
 

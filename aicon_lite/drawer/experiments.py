@@ -18,7 +18,6 @@ import json
 import math
 import os
 import time
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -71,7 +70,6 @@ ABLATION_CONDITIONS = ("start-left", "start-right", "start-up", "task-open10", "
 
 def make_controller(name: str, seed: int = 0, target: float = TARGET):
     if name.startswith("aicon"):
-        from . import network as N
         from .controller import AiconController
 
         return AiconController.named(name, seed, target=target)

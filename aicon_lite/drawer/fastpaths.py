@@ -42,7 +42,6 @@ class FastDecider:
 
     def __init__(self, c):
         self.c = c
-        by = c.by_name
         self.K = c.horizon
         slot = lambda u, v: c.unrolled.edges[u, v]["slot"]  # noqa: E731
         self.need: dict[tuple[str, int], list[int]] = {}
