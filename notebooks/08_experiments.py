@@ -26,7 +26,6 @@
 
 # %%
 import matplotlib.pyplot as plt
-import numpy as np
 
 from aicon_lite import DATA_DIR, fast_mode
 from aicon_lite.drawer import explain as E
@@ -44,6 +43,23 @@ WORKERS = 1 if FAST else None  # fast: in this kernel (spawning workers costs mo
 PRECOMPUTED = DATA_DIR / "drawer" / "eval"  # optional: full-size results.json written by the commands below
 print("controllers:", COMPARE, "| conditions:", CONDS, "| trials:", TRIALS)
 print("ablations:", ABLATIONS, "| conditions:", ABL_CONDS, "| trials:", ABL_TRIALS)
+
+
+def trials(name, controllers, conditions, n):
+    """Precomputed full-size results (``data/drawer/eval/NAME``) in full mode if present, else run them."""
+    d = PRECOMPUTED / name
+    if not FAST and (d / "results.json").exists():
+        rows = E.load_results(d)
+        print("loaded", len(rows), "precomputed trials from", d.relative_to(DATA_DIR.parent))
+        return rows
+    return E.run_evaluation(controllers, conditions, n, seed=0, workers=WORKERS)[0]
+
+
+def print_counts(rows, controllers, conditions):
+    counts = E.success_counts(rows)
+    for c in controllers:
+        print(f"{c:13s}", "  ".join(f"{cd} {counts.get((c, cd), (0, 0))[0]}/{counts.get((c, cd), (0, 0))[1]}"
+                                    for cd in conditions))
 
 # %% [markdown]
 # The conditions are scenario files of the world (`data/drawer/*.json`):
@@ -70,18 +86,10 @@ print("ablations:", ABLATIONS, "| conditions:", ABL_CONDS, "| trials:", ABL_TRIA
 # one also compiles the network. Full mode spreads the trials over all cores.)
 
 # %%
-fig5_dir = PRECOMPUTED / "fig5"
-if not FAST and (fig5_dir / "results.json").exists():
-    rows = E.load_results(fig5_dir)
-    print("loaded", len(rows), "precomputed trials from", fig5_dir.relative_to(DATA_DIR.parent))
-else:
-    rows, out5 = E.run_evaluation(COMPARE, CONDS, TRIALS, seed=0, workers=WORKERS)
+rows = trials("fig5", COMPARE, CONDS, TRIALS)
 
 # %%
-counts = E.success_counts(rows)
-for c in COMPARE:
-    print(f"{c:13s}", "  ".join(f"{cd} {counts.get((c, cd), (0, 0))[0]}/{counts.get((c, cd), (0, 0))[1]}"
-                                for cd in CONDS))
+print_counts(rows, COMPARE, CONDS)
 
 # %%
 unc = [c for c in ("nominal", "uncertain") if c in CONDS]
@@ -125,18 +133,10 @@ print(summary_table(rows))
 # In all three starts the prior is 4 cm off (std 3 cm): the handle must be seen before a grasp can work.
 
 # %%
-fig6_dir = PRECOMPUTED / "fig6"
-if not FAST and (fig6_dir / "results.json").exists():
-    abl = E.load_results(fig6_dir)
-    print("loaded", len(abl), "precomputed trials from", fig6_dir.relative_to(DATA_DIR.parent))
-else:
-    abl, out6 = E.run_evaluation(ABLATIONS, ABL_CONDS, ABL_TRIALS, seed=0, workers=WORKERS)
+abl = trials("fig6", ABLATIONS, ABL_CONDS, ABL_TRIALS)
 
 # %%
-acounts = E.success_counts(abl)
-for c in ABLATIONS:
-    print(f"{c:13s}", "  ".join(f"{cd} {acounts.get((c, cd), (0, 0))[0]}/{acounts.get((c, cd), (0, 0))[1]}"
-                                for cd in ABL_CONDS))
+print_counts(abl, ABLATIONS, ABL_CONDS)
 
 # %%
 fig, axes = plt.subplots(1, 3, figsize=(16, 3.8))

@@ -314,7 +314,7 @@ def bench_aicon(ticks: int = 200, seed: int = 0) -> dict:
         t_world += t2 - t1
         obs_list.append(obs)
     # the network alone: tick + decide on the recorded observations, blocking on the result
-    sensed = [N.sensed_from_obs(o, ctrl.R0, ctrl.calib) for o in obs_list]
+    sensed = [N.sensed_from_obs(o, ctrl.R0, ctrl.calib, f_rest=ctrl.f_rest) for o in obs_list]
     t0 = time.perf_counter()
     for s in sensed:
         st, _ = ctrl.c.tick(ctrl.state, ctrl.action, s)
