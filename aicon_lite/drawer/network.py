@@ -10,14 +10,18 @@ Quantities (per tick ``t``; ``prev`` = tick ``t-1``)::
                 hand: closed command but fingers stopped at the bar's width)
                 z_block (contact evidence: wrist force far from the hand's weight at rest)
                 z_cam (2: bearing as normalised image coords x/z, y/z)   w_det (detector
-                weight: 1 detected, 0 none or truncated)   calib (21: start orientation, camera extrinsics)   real (1/0)
+                weight: 1 detected, 0 none or truncated)   z_end, end_side (bearing of the
+                bar's visible end, and its side, when the bar is cut by the image side)
+                calib (21: start orientation, camera extrinsics)   real (1/0)
     components  x_ee      <- prev x_ee, a_ee, z_ee                     (EKF, proprioception)
                 x_hand    <- prev x_hand, a_hand, z_hand
                 x_drawer, Sigma_drawer <- prev both, a_ee, x_ee, w_cam, prev w_grasp,
-                            z_cam, z_grip, z_block  (handle position: camera bearing update
-                            weighted by w_cam; moves with the EE by prev w_grasp; EE
-                            "measurement" by the grasp evidence; a missed grasp / a blocked
-                            open hand truncate the belief ahead of / behind the grasp point)
+                            z_cam, z_end, end_side, prev x_kin, z_grip, z_block  (handle
+                            position: camera bearing update weighted by w_cam, and of the
+                            bar's visible end when the bar is cut by the image side; moves
+                            with the EE by prev w_grasp; EE "measurement" by the grasp
+                            evidence; a missed grasp / a blocked open hand truncate the
+                            belief beyond the fingertips / behind the grasp point)
                 x_kin, Sigma_kin <- prev both, x_drawer, Sigma_drawer, w_grasp, prev w_grasp
                             (phi, theta, q, p): handle = p + q * axis(phi, theta); q, phi,
                             theta get process noise while grasped, p while not)
@@ -85,7 +89,11 @@ TOL_ALONG = 0.012          #: m, grasp tolerance along the drawer axis
 TOL_ROT = 0.15             #: rad, grasp tolerance of the approach direction
 ENCLOSE_CMD = 0.10         #: hand command below which an empty hand can no longer enclose the bar
 NEAR = 0.012               #: m, scale of "fingers around the bar" (closing helps only here)
+MISS_REACH = 0.020         #: m, a hand closed on nothing: the bar centre lies at least this far past
+                           #: the TCP (finger boxes reach 9 mm past it, bar radius 11 mm; scene.py)
 PIX_STD = 2.0              #: px, assumed bearing noise (centroid + detector)
+END_GATE = 0.02            #: m, the visible end is used while sqrt(trace Sigma_drawer) is below this
+END_REACH = 0.081          #: m, bar centre to the silhouette's extreme at either end (half length 70 mm + radius 11 mm)
 Q_DRAWER = 0.0005          #: m per tick, handle process noise (not grasped)
 Q_MISS = 0.01              #: m per tick, handle noise while the closed hand misses the believed handle
 IEKF_ITERS = 2             #: iterations of the camera update (bearing-only: linearisation matters)
@@ -244,7 +252,29 @@ def f_w_grasp(p_grasped):
     return p_grasped * (W_LIN + (1.0 - W_LIN) * p_grasped)
 
 
-def _drawer_update(x, P, a_ee, x_ee, w_cam, w_grasp_prev, z_cam, z_grip, z_hand, z_block, calib, real, par):
+def _bearing_update(b: Gaussian, z, point, w, x_ee, calib, real, par) -> Gaussian:
+    """One camera bearing of the handle point ``point(x)`` (x: the bar centre), weight ``w``.
+
+    A real innovation inconsistent with the belief (NIS above the gate NIS_GATE) says
+    the handle moved (a disturbance): the covariance is first inflated by the
+    discrepancy, in all directions (the ray's depth included), so that triangulation is
+    worth it again. Then the iterated update; zero innovation in decisions.
+    """
+    def h(y):
+        return bearing(point(y), x_ee, calib)
+
+    x, P = b
+    r2 = (PIX_STD / par.focal_px) ** 2
+    Hc = jax.jacfwd(h)(x)
+    nu = real * (z - h(x))
+    nis = nu @ jnp.linalg.solve(Hc @ P @ Hc.T + r2 * jnp.eye(2), nu)
+    depth = jnp.maximum(to_cam(point(x), x_ee, calib)[2], 0.05)
+    P = P + w * jax.nn.relu(1.0 - NIS_GATE / (nis + 1e-9)) * (nu @ nu) * depth ** 2 * jnp.eye(3)
+    return ekf_update_predicted(Gaussian(x, P), z, h, r2 * jnp.eye(2), w, real)
+
+
+def _drawer_update(x, P, a_ee, x_ee, w_cam, w_grasp_prev, z_cam, z_end, end_side, x_kin, z_grip, z_hand,
+                   z_block, calib, real, par):
     # prediction: the handle moves with the commanded EE velocity while grasped (grasp
     # established in the previous tick); noise, more right after the grasp is lost
     x = x + w_grasp_prev * DT * a_ee[:3] * V_MAX
@@ -257,29 +287,37 @@ def _drawer_update(x, P, a_ee, x_ee, w_cam, w_grasp_prev, z_cam, z_grip, z_hand,
     miss = real * (1.0 - z_grip) * jax.nn.sigmoid((ENCLOSE_CMD - z_hand) / 0.03) / (1.0 + (d @ d) / NEAR ** 2)
     P = P + ((1.0 - real * w_grasp_prev) * Q_DRAWER ** 2 + release * Q_RELEASE ** 2
              + miss * Q_MISS ** 2) * jnp.eye(3)
-    # ... and not behind the fingers either: the hand swept that space on its way in, so the
-    # belief is truncated to the half-space ahead of the grasp point (moment-matched
-    # truncated Gaussian along the approach direction n; inverse Mills ratio lam)
-    x, P = truncate_ahead(x, P, z_g, R[:, 2], miss)
+    # ... not between the closed fingers, and not behind them either (the hand swept that
+    # space on its way in): the belief is truncated to the half-space beyond the fingertips
+    # plus the bar's radius (moment-matched truncated Gaussian along the approach direction
+    # n; inverse Mills ratio lam)
+    x, P = truncate_ahead(x, P, x_ee[:3] + MISS_REACH * R[:, 2], R[:, 2], miss)
     # an ungrasped hand blocked by contact (the wrist force far from the hand's weight) has
     # run into the drawer: the bar is not further ahead than the grasp point
     # (with the hand open, near the believed bar only: closed fingertips that touch the bar
     # say it is just ahead, and contact far from the belief is something else)
     blocked = z_block * (1.0 - z_grip) * jax.nn.sigmoid((z_hand - ENCLOSE_CMD) / 0.03)
     x, P = truncate_ahead(x, P, z_g, -R[:, 2], real * blocked / (1.0 + (d @ d) / NEAR ** 2))
-    # camera innovation inconsistent with the belief (NIS above the gate NIS_GATE,
-    # real ticks): the handle moved (a disturbance) -> inflate by the discrepancy, in all
-    # directions (the ray's depth included), so that triangulation is worth it again
-    h = functools.partial(bearing, x_ee=x_ee, calib=calib)
-    r2 = (PIX_STD / par.focal_px) ** 2
-    Hc = jax.jacfwd(h)(x)
-    nu = real * (z_cam - h(x))
-    nis = nu @ jnp.linalg.solve(Hc @ P @ Hc.T + r2 * jnp.eye(2), nu)
-    depth = jnp.maximum(to_cam(x, x_ee, calib)[2], 0.05)
-    P = P + w_cam * jax.nn.relu(1.0 - NIS_GATE / (nis + 1e-9)) * (nu @ nu) * depth ** 2 * jnp.eye(3)
     b = ekf_update(Gaussian(x, P), z_g, lambda y: y, R_GRASP ** 2 * jnp.eye(3), real * z_grip)
-    # camera bearing; zero innovation in decisions (predicted measurement z = h(x))
-    b = ekf_update_predicted(b, z_cam, h, r2 * jnp.eye(2), w_cam, real)
+    # camera bearing of the bar centre (the blob's centroid, whole bar in view)
+    b = _bearing_update(b, z_cam, lambda y: y, w_cam, x_ee, calib, real, par)
+    # ... and of its visible end when the bar is cut by a side of the image (close range,
+    # real ticks only): the end is the centre +- END_REACH along the bar, on the side the
+    # detector saw (image x = camera x). The camera sits 6 cm to the side of the fingers,
+    # so this end's bearing changes with depth all the way in: parallax that the centroid
+    # (unusable there) cannot give. Decisions do not plan with it (weight 0 when real = 0).
+    a = axis_of(x_kin[0], x_kin[1])
+    bar = jnp.cross(a, jnp.array([0.0, 0.0, 1.0]))
+    bar = bar / jnp.linalg.norm(bar)
+    _, Rc = camera_pose(x_ee, calib)
+    s = end_side * jnp.sign(Rc[:, 0] @ bar)
+    # Association gate: which end the detector saw is read through the belief's bar, so the
+    # end is used only to refine a belief that is already tight (trace below END_GATE^2);
+    # a loose one (e.g. right after a release, the drawer maybe still moving) is first
+    # re-localised from the whole bar (p_visible), as before.
+    tight = jax.nn.sigmoid((END_GATE ** 2 - jnp.trace(b.cov)) / (0.25 * END_GATE ** 2))
+    w_end = real * jnp.abs(end_side) * (1.0 - w_grasp_prev) * tight
+    b = _bearing_update(b, z_end, lambda y: y + s * END_REACH * bar, w_end, x_ee, calib, real, par)
     return b.mean, b.cov + SIG_MIN * jnp.eye(3)
 
 
@@ -301,7 +339,14 @@ def _kin_update(k, P, a_ee, x_drawer, Sigma_drawer, w_grasp_prev, z_grip, real):
         return s[3:6] + s[2] * axis_of(s[0], s[1])
 
     b = ekf_update(Gaussian(k, P), x_drawer, h, Sigma_drawer + R_KIN ** 2 * jnp.eye(3))
-    return b.mean, b.cov + SIG_MIN * jnp.eye(6)
+    # the joint limit: a drawer is never further in than closed (q >= 0). A violating
+    # estimate is projected onto q = 0 along the covariance (the gain-weighted projection of
+    # constrained Kalman filtering), which moves p through its correlation with q: a handle
+    # found further away is then explained by the cabinet (p), not by an impossible
+    # negative opening. (Re-truncating a consistent belief every tick would bias q upward.)
+    k, P = b.mean, b.cov
+    k = k - real * P[:, 2] * jnp.minimum(k[2], 0.0) / P[2, 2]
+    return k, P + SIG_MIN * jnp.eye(6)
 
 
 def truncate_ahead(x, P, b, n, weight):
@@ -364,7 +409,9 @@ def declare(par: NetParams = NetParams()) -> Network:
     net.sensed("z_grip", (), doc="grasp evidence from the hand (0..1)")
     net.sensed("z_block", (), doc="contact evidence: the wrist force departs from the hand's weight (0..1)")
     net.sensed("z_cam", (2,), doc="handle bearing, normalised image coordinates")
-    net.sensed("w_det", (), doc="detector weight (0 none, 0.3 truncated, 1 detected)")
+    net.sensed("w_det", (), doc="detector weight (0 none or truncated, 1 detected)")
+    net.sensed("z_end", (2,), doc="bearing of the bar's visible end when the blob is cut by a side of the image")
+    net.sensed("end_side", (), doc="+1 / -1: that end lies at larger / smaller image x; 0: no visible end")
     net.sensed("calib", (21,), doc="start orientation R0 (9), camera position (3) and rotation (9) in EE")
     net.sensed("target", (), doc="task: target opening q* (m); the paper's goal has 0.20")
     net.sensed("real", (), doc="1: estimation tick with measurements; 0: decision (predicted measurements)")
@@ -376,11 +423,11 @@ def declare(par: NetParams = NetParams()) -> Network:
                    inputs=(prev("x_drawer"), "x_ee", "calib"), shape=(), doc="handle inside the field of view")
     net.connection("w_cam", f_w_cam, inputs=("p_visible", prev("w_grasp"), "w_det", "real"), shape=(),
                    regime=("p_visible",), doc="camera -> handle interconnection weight")
-    drawer_inputs = (prev("x_drawer"), prev("Sigma_drawer"), "a_ee", "x_ee", "w_cam",
-                     prev("w_grasp"), "z_cam", "z_grip", "z_hand", "z_block", "calib", "real")
+    drawer_inputs = (prev("x_drawer"), prev("Sigma_drawer"), "a_ee", "x_ee", "w_cam", prev("w_grasp"),
+                     "z_cam", "z_end", "end_side", prev("x_kin"), "z_grip", "z_hand", "z_block", "calib", "real")
     def drawer(*a):
         a = list(a)
-        a[8] = a[8][0]  # z_hand (1,) -> scalar
+        a[11] = a[11][0]  # z_hand (1,) -> scalar
         return _drawer_update(*a, par=par)
 
     net.component("x_drawer", lambda *a: drawer(*a)[0], inputs=drawer_inputs, shape=(3,),
@@ -426,7 +473,7 @@ def calib_vector(R0: np.ndarray, camera) -> np.ndarray:
 
 
 MAX_OPENING = 0.08         #: m, finger distance of a fully open hand
-HAND_BAR = (0.018, 0.030)  #: m, finger opening that says "closed on the bar" (bar diameter 22 mm)
+HAND_BAR = (0.012, 0.030)  #: m, finger opening that says "closed on the bar" (bar diameter 22 mm)
 
 
 def _sig(x: float) -> float:
@@ -440,7 +487,7 @@ def grasp_evidence(obs) -> float:
     and the measured opening is about the bar's diameter (22 mm).
     """
     o = obs.gripper_opening
-    stopped = _sig((o - obs.hand_command * MAX_OPENING - 0.003) / 0.001)
+    stopped = _sig((o - obs.hand_command * MAX_OPENING - 0.004) / 0.0007)
     lo, hi = HAND_BAR
     return float(stopped * _sig((o - lo) / 0.001) * _sig((hi - o) / 0.001))
 
@@ -469,10 +516,15 @@ def sensed_from_obs(obs, R0: np.ndarray, calib: np.ndarray, real: float = 1.0, t
         w = 0.0 if det.truncated else 1.0  # truncated: centroid biased (measured: up to 40 px)
     else:
         z_cam, w = np.zeros(2), 0.0
+    if det is not None and det.detected and det.end_ray is not None:
+        er = np.asarray(det.end_ray, float)
+        z_end, side = er[:2] / max(er[2], 1e-3), float(det.end_side)
+    else:
+        z_end, side = np.zeros(2), 0.0
     f32 = np.float32
     return {"z_ee": np.concatenate([obs.ee_pos, r]).astype(f32), "z_hand": np.array([obs.hand_command], f32),
             "z_grip": f32(grasp_evidence(obs)), "z_block": f32(contact_evidence(obs, f_rest)),
-            "z_cam": z_cam.astype(f32), "w_det": f32(w),
+            "z_cam": z_cam.astype(f32), "w_det": f32(w), "z_end": z_end.astype(f32), "end_side": f32(side),
             "calib": calib, "real": f32(real), "target": f32(target)}
 
 
@@ -481,7 +533,7 @@ def spherical(axis: np.ndarray) -> tuple[float, float]:
     return math.atan2(a[1], a[0]), math.asin(float(np.clip(a[2], -1, 1)))
 
 
-def initial_state(obs, handle_mean, handle_cov, axis_phi_theta, axis_cov, q_std: float = 0.01) -> dict:
+def initial_state(obs, handle_mean, handle_cov, axis_phi_theta, axis_cov, q_std: float = 0.001) -> dict:
     """Network state at reset from the robot's own pose and the scenario's *prior* (not the truth)."""
     f32 = np.float32
     phi, th = axis_phi_theta

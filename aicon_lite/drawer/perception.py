@@ -97,6 +97,12 @@ class Detection:
     ``pixel`` and ``ray`` are ``None`` exactly when ``detected`` is False.
     ``truncated`` says the blob touches the image border, so its centroid is
     biased towards the image centre (the estimator may down-weight it).
+    ``end_ray`` / ``end_side``: when the blob is cut by exactly one side border (left
+    or right, not top or bottom), the bar's other end is still in view: the bearing of
+    its extreme pixel, and on which side of the blob it lies (+1: larger ``u``, -1:
+    smaller ``u``; 0 and ``None``: no visible end). A bar seen from close range in the
+    in-hand camera is cut at one side long before the grasp; its visible end is an
+    unbiased point of the known object.
     """
 
     detected: bool
@@ -104,6 +110,8 @@ class Detection:
     ray: tuple[float, float, float] | None
     area: int
     truncated: bool = False
+    end_ray: tuple[float, float, float] | None = None
+    end_side: int = 0
 
 
 NOT_DETECTED = Detection(False, None, None, 0, False)
@@ -140,10 +148,22 @@ def detect_handle(image: np.ndarray, camera: CameraModel, *, min_area: int = 3,
         if rng is None:
             raise ValueError("pixel_noise_std > 0 needs an rng")
         u, v = (float(x) for x in np.array([u, v]) + rng.normal(0.0, pixel_noise_std, 2))
-    truncated = bool(rows.min() == 0 or cols.min() == 0 or rows.max() == mask.shape[0] - 1
-                     or cols.max() == mask.shape[1] - 1)
+    top, bottom = rows.min() == 0, rows.max() == mask.shape[0] - 1
+    left, right = cols.min() == 0, cols.max() == mask.shape[1] - 1
+    truncated = bool(top or bottom or left or right)
     ray = camera.pixel_to_ray(u, v)
-    return Detection(True, (u, v), tuple(float(x) for x in ray), area, truncated)
+    end_ray, side = None, 0
+    if left != right and not (top or bottom):
+        # the silhouette's extreme lies in the outermost pixel column (a pixel is orange when
+        # its centre is covered): expected at that column's outer edge; its row: the mean row there
+        side = 1 if left else -1
+        c = cols.max() if left else cols.min()
+        ue = float(c) + (1.0 if left else 0.0)
+        ve = float(rows[cols == c].mean()) + 0.5
+        if pixel_noise_std > 0:
+            ue, ve = (float(x) for x in np.array([ue, ve]) + rng.normal(0.0, pixel_noise_std, 2))
+        end_ray = tuple(float(x) for x in camera.pixel_to_ray(ue, ve))
+    return Detection(True, (u, v), tuple(float(x) for x in ray), area, truncated, end_ray, side)
 
 
 def angle_between(a, b) -> float:
