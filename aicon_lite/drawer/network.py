@@ -315,7 +315,7 @@ def _drawer_update(x, P, a_ee, x_ee, w_cam, w_grasp_prev, z_cam, z_end, end_side
     # end is used only to refine a belief that is already tight (trace below END_GATE^2);
     # a loose one (e.g. right after a release, the drawer maybe still moving) is first
     # re-localised from the whole bar (p_visible), as before.
-    tight = jax.nn.sigmoid((END_GATE ** 2 - jnp.trace(b.cov)) / (0.25 * END_GATE ** 2))
+    tight = jax.nn.sigmoid((END_GATE ** 2 - jnp.trace(b.cov)) / (0.1 * END_GATE ** 2))
     w_end = real * jnp.abs(end_side) * (1.0 - w_grasp_prev) * tight
     b = _bearing_update(b, z_end, lambda y: y + s * END_REACH * bar, w_end, x_ee, calib, real, par)
     return b.mean, b.cov + SIG_MIN * jnp.eye(3)
