@@ -241,6 +241,37 @@ def test_detector_matches_ground_truth_projection(env):
     assert float(np.median(far + close)) < 1.0
 
 
+def test_visible_end_of_a_side_cut_bar_matches_the_estimators_end_model(env):
+    """Close up, the bar is cut by one side of the image; the detector's end pixel must be the
+    projection of the estimator's end model (:func:`aicon_lite.drawer.network.bar_end`, the
+    side read as the network reads it) within 2 px, over random close poses."""
+    from aicon_lite.drawer import network as N
+
+    _, info = env.reset(0)
+    cam, hp = env.camera, info.handle_pos
+    bar = np.cross(info.drawer_axis, [0.0, 0.0, 1.0])
+    bar /= np.linalg.norm(bar)
+    rng = np.random.default_rng(3)
+    errors, sides = [], set()
+    for _ in range(120):
+        d = rng.uniform(0.06, 0.2)
+        side = rng.choice([-1.0, 1.0])
+        pos = hp + info.drawer_axis * d + bar * side * rng.uniform(0.03, 0.08) + rng.normal(0, 0.01, 3)
+        R = _look(pos, hp + bar * side * rng.uniform(0.0, 0.05) + rng.normal(0, 0.005, 3), rng.uniform(-0.1, 0.1))
+        img, _, _ = env.render_probe(pos, R)
+        det = detect_handle(img, cam)
+        if not det.detected or det.end_side == 0:
+            continue
+        assert det.truncated and det.end_ray is not None
+        s = det.end_side * np.sign(R[:, 0] @ bar)
+        uv = cam.project(R.T @ (np.asarray(N.bar_end(hp, s, bar, pos)) - pos))
+        got = cam.project(np.asarray(det.end_ray))
+        errors.append(float(np.linalg.norm(np.asarray(uv) - np.asarray(got))))
+        sides.add(det.end_side)
+    assert len(errors) > 30 and sides == {-1, 1}
+    assert max(errors) < 2.0 and float(np.median(errors)) < 1.0
+
+
 def test_detector_not_detected_when_occluded_or_looking_away(env):
     _, info = env.reset(0)
     hp = info.handle_pos

@@ -93,7 +93,7 @@ MISS_REACH = 0.020         #: m, a hand closed on nothing: the bar centre lies a
                            #: the TCP (finger boxes reach 9 mm past it, bar radius 11 mm; scene.py)
 PIX_STD = 2.0              #: px, assumed bearing noise (centroid + detector)
 END_GATE = 0.02            #: m, the visible end is used while sqrt(trace Sigma_drawer) is below this
-END_REACH = 0.081          #: m, bar centre to the silhouette's extreme at either end (half length 70 mm + radius 11 mm)
+BAR_RADIUS = 0.011         #: m, radius of the handle bar (a capsule: its ends are half spheres)
 Q_DRAWER = 0.0005          #: m per tick, handle process noise (not grasped)
 Q_MISS = 0.01              #: m per tick, handle noise while the closed hand misses the believed handle
 IEKF_ITERS = 2             #: iterations of the camera update (bearing-only: linearisation matters)
@@ -273,6 +273,20 @@ def _bearing_update(b: Gaussian, z, point, w, x_ee, calib, real, par) -> Gaussia
     return ekf_update_predicted(Gaussian(x, P), z, h, r2 * jnp.eye(2), w, real)
 
 
+def bar_end(x, s, bar, cam_pos):
+    """The point of the bar's silhouette that is extreme in the image at end ``s`` (+-1).
+
+    The bar is a capsule: its end is a half sphere of radius BAR_RADIUS around
+    ``x + s BAR_HALF bar``; the silhouette reaches a radius beyond that centre,
+    perpendicular to the viewing ray, in the plane of the ray and the bar.
+    """
+    c = x + s * BAR_HALF * bar
+    r = c - cam_pos
+    r = r / jnp.linalg.norm(r)
+    e = bar - (bar @ r) * r
+    return c + s * BAR_RADIUS * e / jnp.sqrt(e @ e + 1e-12)
+
+
 def _drawer_update(x, P, a_ee, x_ee, w_cam, w_grasp_prev, z_cam, z_end, end_side, x_kin, z_grip, z_hand,
                    z_block, calib, real, par):
     # prediction: the handle moves with the commanded EE velocity while grasped (grasp
@@ -302,14 +316,14 @@ def _drawer_update(x, P, a_ee, x_ee, w_cam, w_grasp_prev, z_cam, z_end, end_side
     # camera bearing of the bar centre (the blob's centroid, whole bar in view)
     b = _bearing_update(b, z_cam, lambda y: y, w_cam, x_ee, calib, real, par)
     # ... and of its visible end when the bar is cut by a side of the image (close range,
-    # real ticks only): the end is the centre +- END_REACH along the bar, on the side the
-    # detector saw (image x = camera x). The camera sits 6 cm to the side of the fingers,
+    # real ticks only): the end (:func:`bar_end`) on the side the detector saw (image x =
+    # camera x). The camera sits 6 cm to the side of the fingers,
     # so this end's bearing changes with depth all the way in: parallax that the centroid
     # (unusable there) cannot give. Decisions do not plan with it (weight 0 when real = 0).
     a = axis_of(x_kin[0], x_kin[1])
     bar = jnp.cross(a, jnp.array([0.0, 0.0, 1.0]))
     bar = bar / jnp.linalg.norm(bar)
-    _, Rc = camera_pose(x_ee, calib)
+    pc, Rc = camera_pose(x_ee, calib)
     s = end_side * jnp.sign(Rc[:, 0] @ bar)
     # Association gate: which end the detector saw is read through the belief's bar, so the
     # end is used only to refine a belief that is already tight (trace below END_GATE^2);
@@ -317,7 +331,7 @@ def _drawer_update(x, P, a_ee, x_ee, w_cam, w_grasp_prev, z_cam, z_end, end_side
     # re-localised from the whole bar (p_visible), as before.
     tight = jax.nn.sigmoid((END_GATE ** 2 - jnp.trace(b.cov)) / (0.1 * END_GATE ** 2))
     w_end = real * jnp.abs(end_side) * (1.0 - w_grasp_prev) * tight
-    b = _bearing_update(b, z_end, lambda y: y + s * END_REACH * bar, w_end, x_ee, calib, real, par)
+    b = _bearing_update(b, z_end, lambda y: bar_end(y, s, bar, pc), w_end, x_ee, calib, real, par)
     return b.mean, b.cov + SIG_MIN * jnp.eye(3)
 
 
