@@ -19,6 +19,12 @@ def test_behaviour_names_of_the_paper_paths():
     assert E.behaviour("sum of all paths") == "sum"
 
 
+def test_fig3_layout_places_every_drawn_quantity():
+    """A quantity missing from LAYOUT silently drops fig. 3 to the generic layered layout."""
+    names = {q.name for q in E.display_spec().quantities}
+    assert names <= set(E.LAYOUT), sorted(names - set(E.LAYOUT))
+
+
 def test_every_path_has_a_behaviour_and_each_behaviour_a_path():
     table = E.path_table()
     assert {b for *_, b in table} == set(E.BEHAVIOURS)

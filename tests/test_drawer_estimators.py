@@ -1,0 +1,153 @@
+"""The drawer network's measurement updates against independent references (issue 5).
+
+* the visible-end bearing update vs the MAP estimate of the same Gaussian prior and
+  bearing likelihood, found by a generic optimiser on numpy code written here;
+* the q >= 0 joint limit vs the equality-constrained least-squares (KKT) solution;
+* a missed grasp (hand closed on nothing) vs the fingertip geometry it encodes.
+"""
+from __future__ import annotations
+
+import jax.numpy as jnp
+import numpy as np
+from scipy.optimize import minimize
+
+from aicon_lite.drawer import network as N
+
+# A hand at (0.6, 0, 0.7) approaching along +x; hand x (= camera x) along the bar (world +y);
+# the camera 6 cm to the side of the fingers (hand -x), as in the scene.
+R0 = np.column_stack([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
+CAM_IN_EE = np.array([-0.06, 0.0, 0.0])
+CALIB = jnp.asarray(np.concatenate([R0.ravel(), CAM_IN_EE, np.eye(3).ravel()]), jnp.float32)
+X_EE = jnp.asarray([0.6, 0.0, 0.7, 0.0, 0.0, 0.0])
+KIN = jnp.asarray([np.pi, 0.0, 0.0, 0.7, 0.0, 0.7])   # axis -x (towards the robot), bar along y
+HANDLE = np.array([0.7, 0.0, 0.7])
+BAR = np.array([0.0, 1.0, 0.0])
+
+
+def _update(x, P, **kw):
+    args = dict(a_ee=jnp.zeros(6), x_ee=X_EE, w_cam=0.0, w_grasp_prev=0.0, z_cam=jnp.zeros(2),
+                z_end=jnp.zeros(2), end_side=0.0, x_kin=KIN, z_grip=0.0, z_hand=1.0, z_block=0.0,
+                calib=CALIB, real=1.0, par=N.NetParams())
+    args.update(kw)
+    m, S = N._drawer_update(jnp.asarray(x, jnp.float32), jnp.asarray(P, jnp.float32), **args)
+    return np.asarray(m, float), np.asarray(S, float)
+
+
+def _end_bearing_np(x, cam):
+    """The visible (near, -y) end's silhouette extreme and its bearing, plain numpy."""
+    c = x - N.BAR_HALF * BAR
+    r = (c - cam) / np.linalg.norm(c - cam)
+    e = BAR - (BAR @ r) * r
+    p = c - N.BAR_RADIUS * e / np.linalg.norm(e)
+    v = R0.T @ (p - cam)             # camera axes = hand axes
+    return v[:2] / v[2]
+
+
+def test_visible_end_update_is_the_map_estimate():
+    cam = np.asarray(X_EE[:3]) + R0 @ CAM_IN_EE
+    z = _end_bearing_np(HANDLE, cam)
+    assert abs(z[0]) < 0.6 and abs(z[1]) < 0.5       # the near end is in view ...
+    far = HANDLE + 0.07 * BAR
+    assert abs((R0.T @ (far - cam))[0] / (R0.T @ (far - cam))[2]) > 0.7  # ... the far one is not
+    x_b = HANDLE + np.array([-0.004, 0.0015, 0.001])   # belief 4 mm short along the ray
+    P = (0.003 ** 2) * np.eye(3)
+    m, S = _update(x_b, P, z_end=jnp.asarray(z, jnp.float32), end_side=-1.0)
+    # reference: MAP of N(x_b, P + process noise) x N(z; h(x), r^2 I)
+    Pp = P + N.Q_DRAWER ** 2 * np.eye(3)
+    r2 = (N.PIX_STD / N.NetParams().focal_px) ** 2
+    Pinv = np.linalg.inv(Pp)
+
+    def neg_log_post(x):
+        d = x - x_b
+        nu = z - _end_bearing_np(x, cam)
+        return 0.5 * d @ Pinv @ d + 0.5 * nu @ nu / r2
+
+    ref = minimize(neg_log_post, x_b, method="BFGS", options={"gtol": 1e-10}).x
+    np.testing.assert_allclose(m, ref, atol=2e-4)
+    assert np.trace(S) < np.trace(Pp)
+    # the other end (wrong side) would move the belief elsewhere: the side matters
+    m_wrong, _ = _update(x_b, P, z_end=jnp.asarray(z, jnp.float32), end_side=1.0)
+    assert np.linalg.norm(m_wrong - HANDLE) > np.linalg.norm(m - HANDLE) + 0.001
+
+
+def test_visible_end_triangulated_from_a_moving_camera_closes_the_depth_gap():
+    """One view leaves the depth along the end's ray open; a camera moving 6 cm sideways
+    (as the hand turns and moves while it approaches) turns that ray, and a belief 1 cm
+    short along the line of sight converges to the bar."""
+    x0, P0 = HANDLE + np.array([-0.01, 0.0, 0.0]), (0.005 ** 2) * np.eye(3)
+    x, P, views = x0, P0, []
+    for y in np.linspace(-0.03, 0.03, 25):
+        x_ee = X_EE.at[1].set(y)
+        cam = np.asarray(x_ee[:3]) + R0 @ CAM_IN_EE
+        views.append((cam, _end_bearing_np(HANDLE, cam)))
+        x, P = _update(x, P, x_ee=x_ee, z_end=jnp.asarray(views[-1][1], jnp.float32), end_side=-1.0)
+    # reference: the batch MAP of the prior and all 25 bearings (a static bar)
+    r2 = (N.PIX_STD / N.NetParams().focal_px) ** 2
+    P0inv = np.linalg.inv(P0)
+
+    def neg_log_post(y):
+        return 0.5 * (y - x0) @ P0inv @ (y - x0) + sum(0.5 * np.sum((z - _end_bearing_np(y, c)) ** 2) / r2
+                                                        for c, z in views)
+
+    ref = minimize(neg_log_post, x0, method="BFGS", options={"gtol": 1e-9}).x
+    err0 = np.linalg.norm(x0 - HANDLE)
+    assert np.linalg.norm(ref - HANDLE) < 0.3 * err0       # the views hold the depth ...
+    # ... and the filter moves the same way, most of the way: its random-walk process noise
+    # (Q_DRAWER) forgets the early views, so it stays a few mm short of the batch estimate
+    assert (x - x0) @ (ref - x0) > 0.5 * (ref - x0) @ (ref - x0)
+    assert np.linalg.norm(x - HANDLE) < 0.6 * err0
+
+
+def test_visible_end_is_not_used_for_a_loose_belief():
+    """Association gate: with sqrt(trace Sigma) well above END_GATE the end bearing is ignored."""
+    cam = np.asarray(X_EE[:3]) + R0 @ CAM_IN_EE
+    z = jnp.asarray(_end_bearing_np(HANDLE, cam), jnp.float32)
+    x_b = HANDLE + np.array([-0.03, 0.0, 0.0])
+    P = (0.03 ** 2) * np.eye(3)
+    with_end, _ = _update(x_b, P, z_end=z, end_side=-1.0)
+    without, _ = _update(x_b, P)
+    np.testing.assert_allclose(with_end, without, atol=1e-5)
+
+
+def test_joint_limit_is_the_constrained_least_squares_solution():
+    """A handle found 3 cm further in than the closed position fits q = -0.03; the estimate
+    must be the covariance-weighted projection onto q = 0 (KKT), and p takes the offset."""
+    k0 = jnp.asarray([np.pi, 0.0, 0.0, 0.7, 0.0, 0.7], jnp.float32)
+    P0 = jnp.asarray(np.diag([1e-3, 1e-3, 4e-4, 1e-4, 1e-4, 1e-4]), jnp.float32)
+    z = jnp.asarray([0.73, 0.0, 0.7], jnp.float32)
+    S = jnp.asarray(1e-5 * np.eye(3), jnp.float32)
+
+    def kin(real):
+        k, P = N._kin_update(k0, P0, jnp.zeros(6), z, S, 0.0, 0.0, real)
+        return np.asarray(k, float), np.asarray(P, float)
+
+    free, Pf = kin(0.0)           # not grasped, no grasp evidence: real = 0 is the same EKF, unconstrained
+    assert free[2] < -0.005
+    e = np.eye(6)[2]
+    Pinv = np.linalg.inv(Pf)
+    kkt = np.block([[Pinv, e[:, None]], [e[None, :], np.zeros((1, 1))]])
+    ref = np.linalg.solve(kkt, np.concatenate([Pinv @ free, [0.0]]))[:6]
+    got, _ = kin(1.0)
+    np.testing.assert_allclose(got, ref, atol=5e-5)  # float32
+    assert got[3] > 0.7 + 0.005   # the cabinet (p), not the opening, moved further in
+    # a consistent estimate (q >= 0) is left alone
+    z_out = jnp.asarray([0.68, 0.0, 0.7], jnp.float32)
+    a = np.asarray(N._kin_update(k0, P0, jnp.zeros(6), z_out, S, 0.0, 0.0, 1.0)[0])
+    b = np.asarray(N._kin_update(k0, P0, jnp.zeros(6), z_out, S, 0.0, 0.0, 0.0)[0])
+    assert a[2] > 0.0
+    np.testing.assert_allclose(a, b, atol=1e-7)
+
+
+def test_missed_grasp_puts_the_bar_beyond_the_fingertips():
+    """Closed empty hand with the belief at the grasp point: afterwards the bar centre lies
+    at least about MISS_REACH past the TCP along the approach, sideways nearly unchanged."""
+    n = R0[:, 2]
+    tcp = np.asarray(X_EE[:3])
+    x_b = tcp - N.GRASP_OFFSET * n
+    P = (0.01 ** 2) * np.eye(3)
+    m, _ = _update(x_b, P, z_hand=0.0, z_grip=0.0)
+    assert (m - tcp) @ n > 0.9 * N.MISS_REACH
+    assert np.linalg.norm((m - x_b) - ((m - x_b) @ n) * n) < 1e-3
+    # an open hand says nothing of the kind
+    m_open, _ = _update(x_b, P, z_hand=1.0, z_grip=0.0)
+    np.testing.assert_allclose(m_open, x_b, atol=1e-5)
