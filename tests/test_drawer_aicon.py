@@ -228,7 +228,7 @@ def test_blocked_open_hand_moves_the_handle_belief_back():
     x0 = jnp.asarray([0.70, 0.0, 0.70 - N.GRASP_OFFSET + 0.004])  # belief 4 mm beyond the grasp point
     P0 = 1e-4 * jnp.eye(3)
     args = dict(a_ee=jnp.zeros(6), x_ee=x_ee, w_cam=0.0, w_grasp_prev=0.0, z_cam=jnp.zeros(2),
-                z_end=jnp.zeros(2), end_side=0.0, x_kin=jnp.asarray([np.pi, 0.0, 0.0, 0.7, 0.0, 0.7]),
+                z_end=jnp.zeros(2), end_side=0.0,
                 z_grip=0.0, calib=calib, real=1.0, par=N.NetParams())
     free = N._drawer_update(x0, P0, z_hand=1.0, z_block=0.0, **args)[0]
     blocked = N._drawer_update(x0, P0, z_hand=1.0, z_block=1.0, **args)[0]

@@ -19,14 +19,13 @@ R0 = np.column_stack([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
 CAM_IN_EE = np.array([-0.06, 0.0, 0.0])
 CALIB = jnp.asarray(np.concatenate([R0.ravel(), CAM_IN_EE, np.eye(3).ravel()]), jnp.float32)
 X_EE = jnp.asarray([0.6, 0.0, 0.7, 0.0, 0.0, 0.0])
-KIN = jnp.asarray([np.pi, 0.0, 0.0, 0.7, 0.0, 0.7])   # axis -x (towards the robot), bar along y
 HANDLE = np.array([0.7, 0.0, 0.7])
 BAR = np.array([0.0, 1.0, 0.0])
 
 
 def _update(x, P, **kw):
     args = dict(a_ee=jnp.zeros(6), x_ee=X_EE, w_cam=0.0, w_grasp_prev=0.0, z_cam=jnp.zeros(2),
-                z_end=jnp.zeros(2), end_side=0.0, x_kin=KIN, z_grip=0.0, z_hand=1.0, z_block=0.0,
+                z_end=jnp.zeros(2), end_side=0.0, z_grip=0.0, z_hand=1.0, z_block=0.0,
                 calib=CALIB, real=1.0, par=N.NetParams())
     args.update(kw)
     m, S = N._drawer_update(jnp.asarray(x, jnp.float32), jnp.asarray(P, jnp.float32), **args)

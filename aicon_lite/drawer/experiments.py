@@ -314,16 +314,20 @@ def bench_aicon(ticks: int = 200, seed: int = 0) -> dict:
         t_world += t2 - t1
         obs_list.append(obs)
     # the network alone: tick + decide on the recorded observations, blocking on the result
+    # (5 repeats, the median: a shared 2-core machine makes single means jump by 20 %)
     sensed = [N.sensed_from_obs(o, ctrl.R0, ctrl.calib, f_rest=ctrl.f_rest) for o in obs_list]
-    t0 = time.perf_counter()
-    for s in sensed:
-        st, _ = ctrl.c.tick(ctrl.state, ctrl.action, s)
-        s = dict(s, real=np.float32(0))
-        out = ctrl.fd.decide(st, ctrl.zero, s, enabled=ctrl.enabled)
-        jax.block_until_ready(out.selection.path)
-    t_net = time.perf_counter() - t0
+    reps = []
+    for _ in range(5):
+        t0 = time.perf_counter()
+        for s in sensed:
+            st, _ = ctrl.c.tick(ctrl.state, ctrl.action, s)
+            s = dict(s, real=np.float32(0))
+            out = ctrl.fd.decide(st, ctrl.zero, s, enabled=ctrl.enabled)
+            jax.block_until_ready(out.selection.path)
+        reps.append(time.perf_counter() - t0)
     env.close()
-    return {"paths": len(ctrl.c.paths), "ticks": ticks, "ms_network_tick": 1e3 * t_net / ticks,
+    return {"paths": len(ctrl.c.paths), "ticks": ticks, "ms_network_tick": 1e3 * float(np.median(reps)) / ticks,
+            "ms_network_tick_min": 1e3 * min(reps) / ticks,
             "ms_controller_step": 1e3 * t_ctrl / ticks, "ms_world_step_with_camera": 1e3 * t_world / ticks,
             "real_time_factor": env.dt * ticks / (t_ctrl + t_world)}
 
@@ -388,7 +392,8 @@ def _bench_cmd(a) -> int:
         print(json.dumps({**world, "aicon": r}, indent=2))
         return 0
     print(f"AICON drawer network: {r['paths']} paths, horizon 2")
-    print(f"  network tick (estimation + all path gradients + selection): {r['ms_network_tick']:.2f} ms")
+    print(f"  network tick (estimation + all path gradients + selection): {r['ms_network_tick']:.2f} ms"
+          f" (median of 5 x {r['ticks']}; best {r['ms_network_tick_min']:.2f} ms)")
     print(f"  controller step incl. observation adapter:                  {r['ms_controller_step']:.2f} ms")
     print(f"  world step incl. physics, camera render, detector:          {r['ms_world_step_with_camera']:.2f} ms")
     print(f"  closed loop real-time factor:                               {r['real_time_factor']:.1f}x")

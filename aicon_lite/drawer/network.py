@@ -16,7 +16,7 @@ Quantities (per tick ``t``; ``prev`` = tick ``t-1``)::
     components  x_ee      <- prev x_ee, a_ee, z_ee                     (EKF, proprioception)
                 x_hand    <- prev x_hand, a_hand, z_hand
                 x_drawer, Sigma_drawer <- prev both, a_ee, x_ee, w_cam, prev w_grasp,
-                            z_cam, z_end, end_side, prev x_kin, z_grip, z_block  (handle
+                            z_cam, z_end, end_side, z_grip, z_block  (handle
                             position: camera bearing update weighted by w_cam, and of the
                             bar's visible end when the bar is cut by the image side; moves
                             with the EE by prev w_grasp; EE "measurement" by the grasp
@@ -265,11 +265,15 @@ def _bearing_update(b: Gaussian, z, point, w, x_ee, calib, real, par) -> Gaussia
 
     x, P = b
     r2 = (PIX_STD / par.focal_px) ** 2
-    Hc = jax.jacfwd(h)(x)
-    nu = real * (z - h(x))
-    nis = nu @ jnp.linalg.solve(Hc @ P @ Hc.T + r2 * jnp.eye(2), nu)
-    depth = jnp.maximum(to_cam(point(x), x_ee, calib)[2], 0.05)
-    P = P + w * jax.nn.relu(1.0 - NIS_GATE / (nis + 1e-9)) * (nu @ nu) * depth ** 2 * jnp.eye(3)
+
+    def inflate(P):
+        Hc = jax.jacfwd(h)(x)
+        nu = real * (z - h(x))
+        nis = nu @ jnp.linalg.solve(Hc @ P @ Hc.T + r2 * jnp.eye(2), nu)
+        depth = jnp.maximum(to_cam(point(x), x_ee, calib)[2], 0.05)
+        return (P + w * jax.nn.relu(1.0 - NIS_GATE / (nis + 1e-9)) * (nu @ nu) * depth ** 2 * jnp.eye(3),)
+
+    (P,) = _in_estimation(real, inflate, P)
     return ekf_update_predicted(Gaussian(x, P), z, h, r2 * jnp.eye(2), w, real)
 
 
@@ -287,7 +291,18 @@ def bar_end(x, s, bar, cam_pos):
     return c + s * BAR_RADIUS * e / jnp.sqrt(e @ e + 1e-12)
 
 
-def _drawer_update(x, P, a_ee, x_ee, w_cam, w_grasp_prev, z_cam, z_end, end_side, x_kin, z_grip, z_hand,
+def _in_estimation(real, f, *operands):
+    """``f(*operands)`` in estimation ticks (``real = 1``); the operands unchanged in decisions.
+
+    For the updates whose weights all carry the factor ``real`` (the negative grasp and
+    contact evidence, the grasp evidence, the NIS inflation, the visible end): in
+    decisions they are the identity anyway, so the path gradients are the same; skipping
+    them there saves their cost in ``decide``.
+    """
+    return jax.lax.cond(real > 0.5, lambda o: f(*o), lambda o: o, operands)
+
+
+def _drawer_update(x, P, a_ee, x_ee, w_cam, w_grasp_prev, z_cam, z_end, end_side, z_grip, z_hand,
                    z_block, calib, real, par):
     # prediction: the handle moves with the commanded EE velocity while grasped (grasp
     # established in the previous tick); noise, more right after the grasp is lost
@@ -298,41 +313,53 @@ def _drawer_update(x, P, a_ee, x_ee, w_cam, w_grasp_prev, z_cam, z_end, end_side
     # negative grasp evidence (real ticks): the hand is closed where we believe the bar is,
     # and holds nothing -> the handle is not where we think it is
     d = x - z_g
-    miss = real * (1.0 - z_grip) * jax.nn.sigmoid((ENCLOSE_CMD - z_hand) / 0.03) / (1.0 + (d @ d) / NEAR ** 2)
+    near = 1.0 / (1.0 + (d @ d) / NEAR ** 2)
+    miss = real * (1.0 - z_grip) * jax.nn.sigmoid((ENCLOSE_CMD - z_hand) / 0.03) * near
     P = P + ((1.0 - real * w_grasp_prev) * Q_DRAWER ** 2 + release * Q_RELEASE ** 2
              + miss * Q_MISS ** 2) * jnp.eye(3)
-    # ... not between the closed fingers, and not behind them either (the hand swept that
-    # space on its way in): the belief is truncated to the half-space beyond the fingertips
-    # plus the bar's radius (moment-matched truncated Gaussian along the approach direction
-    # n; inverse Mills ratio lam)
-    x, P = truncate_ahead(x, P, x_ee[:3] + MISS_REACH * R[:, 2], R[:, 2], miss)
-    # an ungrasped hand blocked by contact (the wrist force far from the hand's weight) has
-    # run into the drawer: the bar is not further ahead than the grasp point
-    # (with the hand open, near the believed bar only: closed fingertips that touch the bar
-    # say it is just ahead, and contact far from the belief is something else)
-    blocked = z_block * (1.0 - z_grip) * jax.nn.sigmoid((z_hand - ENCLOSE_CMD) / 0.03)
-    x, P = truncate_ahead(x, P, z_g, -R[:, 2], real * blocked / (1.0 + (d @ d) / NEAR ** 2))
-    b = ekf_update(Gaussian(x, P), z_g, lambda y: y, R_GRASP ** 2 * jnp.eye(3), real * z_grip)
+
+    def contact(x, P):
+        # ... not between the closed fingers, and not behind them either (the hand swept
+        # that space on its way in): the belief is truncated to the half-space beyond the
+        # fingertips plus the bar's radius (moment-matched truncated Gaussian along the
+        # approach direction n; inverse Mills ratio lam)
+        x, P = truncate_ahead(x, P, x_ee[:3] + MISS_REACH * R[:, 2], R[:, 2], miss)
+        # an ungrasped hand blocked by contact (the wrist force far from the hand's weight)
+        # has run into the drawer: the bar is not further ahead than the grasp point (with
+        # the hand open, near the believed bar only: closed fingertips that touch the bar
+        # say it is just ahead, and contact far from the belief is something else)
+        blocked = z_block * (1.0 - z_grip) * jax.nn.sigmoid((z_hand - ENCLOSE_CMD) / 0.03)
+        return truncate_ahead(x, P, z_g, -R[:, 2], real * blocked * near)
+
+    def grasp(x, P):  # the EE "measures" the handle by the grasp evidence
+        return tuple(ekf_update(Gaussian(x, P), z_g, lambda y: y, R_GRASP ** 2 * jnp.eye(3), real * z_grip))
+
+    x, P = _in_estimation(real, lambda x, P: grasp(*contact(x, P)), x, P)
+    b = Gaussian(x, P)
     # camera bearing of the bar centre (the blob's centroid, whole bar in view)
     b = _bearing_update(b, z_cam, lambda y: y, w_cam, x_ee, calib, real, par)
-    # ... and of its visible end when the bar is cut by a side of the image (close range,
-    # real ticks only): the end (:func:`bar_end`) on the side the detector saw (image x =
-    # camera x). The camera sits 6 cm to the side of the fingers,
-    # so this end's bearing changes with depth all the way in: parallax that the centroid
-    # (unusable there) cannot give. Decisions do not plan with it (weight 0 when real = 0).
-    a = axis_of(x_kin[0], x_kin[1])
-    bar = jnp.cross(a, jnp.array([0.0, 0.0, 1.0]))
-    bar = bar / jnp.linalg.norm(bar)
-    pc, Rc = camera_pose(x_ee, calib)
-    s = end_side * jnp.sign(Rc[:, 0] @ bar)
-    # Association gate: which end the detector saw is read through the belief's bar, so the
-    # end is used only to refine a belief that is already tight (trace below END_GATE^2);
-    # a loose one (e.g. right after a release, the drawer maybe still moving) is first
-    # re-localised from the whole bar (p_visible), as before.
-    tight = jax.nn.sigmoid((END_GATE ** 2 - jnp.trace(b.cov)) / (0.1 * END_GATE ** 2))
-    w_end = real * jnp.abs(end_side) * (1.0 - w_grasp_prev) * tight
-    b = _bearing_update(b, z_end, lambda y: bar_end(y, s, bar, pc), w_end, x_ee, calib, real, par)
-    return b.mean, b.cov + SIG_MIN * jnp.eye(3)
+
+    def visible_end(x, P):
+        # ... and of its visible end when the bar is cut by a side of the image (close
+        # range): the end (:func:`bar_end`) on the side the detector saw (image x = camera
+        # x). The camera sits 6 cm to the side of the fingers, so this end's bearing keeps
+        # changing with the viewpoint all the way in: parallax that the centroid (unusable
+        # there) cannot give. The bar is taken horizontal and across the approach direction
+        # (the hand approaches along the estimated axis, which is not re-estimated before
+        # the grasp anyway). Association gate: the end is used only to refine a belief that
+        # is already tight (sqrt trace below END_GATE); a loose one (e.g. right after a
+        # release, the drawer maybe still moving) is first re-localised from the whole bar.
+        bar = jnp.cross(R[:, 2], jnp.array([0.0, 0.0, 1.0]))
+        bar = bar / jnp.sqrt(bar @ bar + 1e-12)
+        pc, Rc = camera_pose(x_ee, calib)
+        s = end_side * jnp.sign(Rc[:, 0] @ bar)
+        tight = jax.nn.sigmoid((END_GATE ** 2 - jnp.trace(P)) / (0.1 * END_GATE ** 2))
+        w_end = real * jnp.abs(end_side) * (1.0 - w_grasp_prev) * tight
+        return tuple(_bearing_update(Gaussian(x, P), z_end, lambda y: bar_end(y, s, bar, pc), w_end,
+                                     x_ee, calib, real, par))
+
+    x, P = _in_estimation(real, visible_end, *b)
+    return x, P + SIG_MIN * jnp.eye(3)
 
 
 def _kin_update(k, P, a_ee, x_drawer, Sigma_drawer, w_grasp_prev, z_grip, real):
@@ -438,10 +465,10 @@ def declare(par: NetParams = NetParams()) -> Network:
     net.connection("w_cam", f_w_cam, inputs=("p_visible", prev("w_grasp"), "w_det", "real"), shape=(),
                    regime=("p_visible",), doc="camera -> handle interconnection weight")
     drawer_inputs = (prev("x_drawer"), prev("Sigma_drawer"), "a_ee", "x_ee", "w_cam", prev("w_grasp"),
-                     "z_cam", "z_end", "end_side", prev("x_kin"), "z_grip", "z_hand", "z_block", "calib", "real")
+                     "z_cam", "z_end", "end_side", "z_grip", "z_hand", "z_block", "calib", "real")
     def drawer(*a):
         a = list(a)
-        a[11] = a[11][0]  # z_hand (1,) -> scalar
+        a[10] = a[10][0]  # z_hand (1,) -> scalar
         return _drawer_update(*a, par=par)
 
     net.component("x_drawer", lambda *a: drawer(*a)[0], inputs=drawer_inputs, shape=(3,),
