@@ -31,6 +31,7 @@ from aicon_lite.drawer import network as N
 from aicon_lite.drawer.controller import decider, prior_belief
 from aicon_lite.drawer.env import DrawerEnv
 from aicon_lite.drawer.experiments import condition
+from aicon_lite.drawer.perception import detect_handle
 
 net, _ = decider()  # the compiled network (horizon 2), cached per process
 
@@ -252,4 +253,46 @@ print(f"true handle {perp * 100:.1f} cm off the ray at depth {v @ ray_w:.2f} m; 
 # `tr Σ` w.r.t. the camera). In the drawer network that gradient is the view-change
 # path, and it competes with approach, grasp and pull through `p_grasped`.
 #
+# ## Close up: the bar cut by the image side
+#
+# Within ~20 cm the in-hand camera no longer sees the whole bar (14 cm): the blob is cut
+# by a side of the image and its centroid is biased, so the centroid bearing is not
+# used there (`w_det = 0`). The bar's *other* end is still in view, and it is a known
+# point of a known object: the detector reports the bearing of the blob's extreme pixel
+# on the uncut side (`det.end_ray`, `det.end_side`), and the handle estimator uses it as
+# a second measurement, `bearing(bar_end(x))`, in estimation ticks. Because the camera
+# sits 6 cm to the side of the fingers, that end's ray keeps turning as the hand moves
+# in: the parallax that corrects a depth error along the line of sight (a cabinet pushed
+# away from the robot, the light disturbance) right up to the grasp. It is used only
+# while the belief is already tight (association gate, `END_GATE`).
+
+# %%
+env = DrawerEnv(condition("nominal")[0], seed=0)
+_, info = env.reset(0)
+bar = np.cross(info.drawer_axis, [0.0, 0.0, 1.0])
+bar /= np.linalg.norm(bar)
+pos = info.handle_pos + 0.10 * info.drawer_axis - 0.06 * bar   # 10 cm in front, 6 cm to the side
+z = -info.drawer_axis
+x = np.cross(z, [0.0, 0.0, 1.0])
+x /= np.linalg.norm(x)
+R = np.column_stack([x, np.cross(z, x), z])                      # looking along the axis, level
+img, _, _ = env.render_probe(pos, R)
+det = detect_handle(img, env.camera)
+s = det.end_side * np.sign(R[:, 0] @ bar)
+model = env.camera.project(R.T @ (np.asarray(N.bar_end(info.handle_pos, s, bar, pos)) - pos))
+fig, ax = plt.subplots(figsize=(5.5, 4.2))
+ax.imshow(img)
+ax.plot(*det.pixel, "x", color="w", ms=10, mew=2, label="centroid (biased: the bar is cut)")
+ax.plot(*env.camera.project(np.asarray(det.end_ray)), "o", mfc="none", mec="c", ms=12, mew=2, label="detected visible end")
+ax.plot(*model, "+", color="m", ms=14, mew=2, label="end model at the true handle")
+ax.legend(fontsize=7, loc="lower right")
+ax.set_title("in-hand view 10 cm from the handle", fontsize=9)
+plt.show()
+env.close()
+
+# %% tags=["nbval-check-output"]
+print("truncated:", det.truncated, "| visible end on the", "right" if det.end_side > 0 else "left", "side")
+print(f"detected end vs model: {np.linalg.norm(env.camera.project(np.asarray(det.end_ray)) - model):.1f} px")
+
+# %% [markdown]
 # Next: `07_drawer_run` — the network in closed loop in MuJoCo: which path wins when.

@@ -68,7 +68,7 @@ def print_counts(rows, controllers, conditions):
 # |---|---|
 # | `nominal` | prior within 1 cm, no noise; cabinet pose drawn per seed (±4 cm, ±10°, axis ±5°) |
 # | `uncertain` | prior off by (8, −6, 4) cm with σ = (10, 10, 5) cm, axis off by 11°; pixel, image and FT noise |
-# | `light-disturbance` | the cabinet moves (3 cm, 5°) at t = 2 s |
+# | `light-disturbance` | at t = 2 s the cabinet moves by (2, 3) cm and 6° within 0.5 s, while the robot approaches |
 # | `heavy-disturbance` | 0.5 s after the grasp the gripper is forced open and the drawer pushed shut |
 #
 # The planners (`aicon_lite.drawer.baselines`) read the same observation and the same

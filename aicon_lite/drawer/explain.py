@@ -114,7 +114,7 @@ LAYOUT = {  # fig. 3-like: actions left, EE/hand, the two likelihoods, handle, k
     "z_ee": (1.0, 3.0), "x_ee": (1.0, 1.2), "x_hand": (1.0, -2.0), "z_hand": (1.0, -3.3),
     "p_visible": (2.2, 2.6), "w_cam": (3.2, 2.6), "w_det": (2.2, 3.8), "z_cam": (3.6, 3.8),
     "p_grasped": (2.2, -0.8), "w_grasp": (3.2, -0.8), "z_grip": (2.2, -2.4), "z_block": (3.4, -2.4),
-    "z_end": (4.7, 3.8), "end_side": (5.6, 3.2),
+    "z_end": (4.4, 3.8), "end_side": (5.2, 3.8),
     "x_drawer": (4.4, 1.5), "Sigma_drawer": (4.4, 0.2),
     "x_kin": (5.6, 1.0), "Sigma_kin": (5.6, -0.6), "target": (5.6, -2.2), "g": (6.8, 0.2),
 }

@@ -514,7 +514,8 @@ def calib_vector(R0: np.ndarray, camera) -> np.ndarray:
 
 
 MAX_OPENING = 0.08         #: m, finger distance of a fully open hand
-HAND_BAR = (0.012, 0.030)  #: m, finger opening that says "closed on the bar" (bar diameter 22 mm)
+HAND_BAR = (0.012, 0.030)  #: m, finger opening that says "closed on the bar" (bar diameter 22 mm;
+                           #: pinched near the fingertips it reads down to ~14 mm)
 
 
 def _sig(x: float) -> float:
@@ -524,8 +525,10 @@ def _sig(x: float) -> float:
 def grasp_evidence(obs) -> float:
     """Hand evidence of a grasp: the fingers are held open by something of the bar's width.
 
-    The commanded opening is well below the measured one (the fingers were stopped),
-    and the measured opening is about the bar's diameter (22 mm).
+    The commanded opening is well below the measured one (the fingers were stopped:
+    4 mm margin, 0.7 mm soft, so a hand closed on nothing reads < 0.003 -- a few per
+    cent of leak here would feed the pull path on an empty hand), and the measured
+    opening is about the bar's diameter (22 mm).
     """
     o = obs.gripper_opening
     stopped = _sig((o - obs.hand_command * MAX_OPENING - 0.004) / 0.0007)
@@ -575,7 +578,11 @@ def spherical(axis: np.ndarray) -> tuple[float, float]:
 
 
 def initial_state(obs, handle_mean, handle_cov, axis_phi_theta, axis_cov, q_std: float = 0.001) -> dict:
-    """Network state at reset from the robot's own pose and the scenario's *prior* (not the truth)."""
+    """Network state at reset from the robot's own pose and the scenario's *prior* (not the truth).
+
+    The drawer starts closed (``q = 0``, std ``q_std`` = 1 mm): a handle found elsewhere
+    before the first grasp is then explained by the closed position ``p``, not by ``q``.
+    """
     f32 = np.float32
     phi, th = axis_phi_theta
     Sk = np.zeros((6, 6))
