@@ -102,6 +102,22 @@ def test_same_seed_same_run():
     assert [t["ee"] for t in a.ticks] == [t["ee"] for t in b.ticks]
 
 
+def test_motion_metrics_use_every_tick_not_the_thinned_log():
+    """Path length and jerk (fig. 6) must not depend on --log-every; they equal the metrics of
+    the full log, recomputed here by the same formula from every logged tick."""
+    from aicon_lite.drawer.runlog import motion_metrics
+
+    sc, _ = condition("nominal")
+    full = run_episode("aicon", sc, seed=3, time_limit=2.0)
+    thin = run_episode("aicon", sc, seed=3, time_limit=2.0, log_every=10)
+    assert len(thin.ticks) < len(full.ticks) // 5
+    ref = motion_metrics([t["t"] for t in full.ticks], [t["ee"][:3] for t in full.ticks], [t["a_ee"] for t in full.ticks])
+    for key in ("path_length", "jerk_rms", "accel_rms"):
+        assert thin.summary()[key] == pytest.approx(full.summary()[key], rel=1e-9)
+        assert full.summary()[key] == pytest.approx(ref[key], rel=1e-4)   # the log rounds to 6 digits
+    assert full.summary()["path_length"] > 0.05
+
+
 @pytest.fixture(scope="module")
 def uncertain_log():
     sc, _ = condition("uncertain")

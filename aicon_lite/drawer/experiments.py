@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .runlog import SETTLE, SUCCESS_TOL, TARGET, RunLog
+from .runlog import SETTLE, SUCCESS_TOL, TARGET, RunLog, motion_metrics
 
 CONTROLLER_NAMES = ("aicon", "aicon-sum", "aicon-reduced", "state-space", "belief-space")
 
@@ -100,12 +100,15 @@ def run_episode(controller: str, scenario, seed: int = 0, *, video: str | None =
     settled_since = None
     reason = f"time limit {limit:.0f} s reached"
     t0 = time.perf_counter()
+    motion = ([], [], [])  # every tick's t, EE position, EE command (for the metrics; the log may be thinned)
     try:
         for k in range(int(round(limit / env.dt))):
             d = ctrl.step(obs)
             if d.stop:
                 reason = d.stop
                 break
+            for m, x in zip(motion, (obs.t, obs.ee_pos, d.a_ee)):
+                m.append(np.array(x, float))
             if k % log_every == 0:
                 v = d.values
                 rec = dict(t=obs.t, path=d.path, a_ee=d.a_ee, a_hand=d.a_hand, ee=np.concatenate([obs.ee_pos, obs.ee_quat]),
@@ -140,7 +143,8 @@ def run_episode(controller: str, scenario, seed: int = 0, *, video: str | None =
     if not log.success and reason.startswith("opening settled"):
         reason = "left the target band at the end"
     log.reason = reason if log.success else f"failed: {reason} (true q = {info.drawer_q:.3f} m)"
-    log.meta = {"wall_s": time.perf_counter() - t0, "dt": env.dt, "target": target}
+    log.meta = {"wall_s": time.perf_counter() - t0, "dt": env.dt, "target": target,
+                "motion": motion_metrics(*motion)}
     return log
 
 

@@ -32,6 +32,21 @@ def _f(x, nd: int = 6):
     return x
 
 
+def motion_metrics(t, ee_pos, a_ee) -> dict:
+    """EE path length (m), rms acceleration and jerk of the commanded EE velocity (m/s^2,
+    m/s^3), from *every* control tick: ``t`` (T,), ``ee_pos`` (T, 3), ``a_ee`` (T, >= 3).
+    (From a thinned log the differences would span several ticks and say little.)"""
+    p = np.asarray(ee_pos, float)
+    v = np.asarray(a_ee, float)[:, :3] if len(a_ee) else np.zeros((0, 3))
+    dt = float(np.diff(t).mean()) if len(t) > 1 else 0.04
+    out = {"path_length": float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()) if len(p) > 1 else 0.0,
+           "jerk_rms": 0.0, "accel_rms": 0.0}
+    if len(v) > 2:
+        out["jerk_rms"] = float(np.sqrt(((np.diff(v, n=2, axis=0) / dt ** 2) ** 2).sum(axis=1).mean()))
+        out["accel_rms"] = float(np.sqrt(((np.diff(v, axis=0) / dt) ** 2).sum(axis=1).mean()))
+    return out
+
+
 @dataclass
 class RunLog:
     controller: str
@@ -65,18 +80,15 @@ class RunLog:
         return cls(**json.loads(Path(path).read_text()))
 
     def summary(self) -> dict:
-        """Metrics of one run: success, time, EE path length and jerk (for the sum ablation)."""
+        """Metrics of one run: success, time, EE path length and jerk (for the sum ablation).
+
+        The motion metrics come from every tick (``meta['motion']``, written by the episode
+        loop); a log without them falls back to its own (possibly thinned) ticks."""
         out = {"controller": self.controller, "scenario": self.scenario, "seed": self.seed,
                "success": self.success, "reason": self.reason, "t_end": self.t_end, "final_q": self.final_q}
-        if self.ticks and "ee" in self.ticks[0]:
-            p = np.asarray([t["ee"][:3] for t in self.ticks], float)
-            dt = np.diff([t["t"] for t in self.ticks]).mean() if len(self.ticks) > 1 else 0.04
-            out["path_length"] = float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()) if len(p) > 1 else 0.0
-            v = np.asarray([t["a_ee"][:3] for t in self.ticks], float)
-            if len(v) > 2:
-                jerk = np.diff(v, n=2, axis=0) / dt ** 2
-                out["jerk_rms"] = float(np.sqrt((jerk ** 2).sum(axis=1).mean()))
-                out["accel_rms"] = float(np.sqrt(((np.diff(v, axis=0) / dt) ** 2).sum(axis=1).mean()))
-            else:
-                out["jerk_rms"] = out["accel_rms"] = 0.0
+        if "motion" in self.meta:
+            out.update(self.meta["motion"])
+        elif self.ticks and "ee" in self.ticks[0]:
+            out.update(motion_metrics([t["t"] for t in self.ticks], [t["ee"][:3] for t in self.ticks],
+                                      [t["a_ee"] for t in self.ticks]))
         return out
