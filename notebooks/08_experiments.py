@@ -154,9 +154,17 @@ print(summary_table(abl))
 # What to look for (paper §V-D): the full system handles the variations; the **sum**
 # often handles them too, but its motion is jerkier (conflicting path gradients add up
 # and change with every tick: compare the jerk) and it occasionally fails; making an
-# interconnection **passive** costs most where the task needs the behaviour it carried —
-# here the handle starting outside the view (`start-up`) needs the visibility paths.
+# interconnection **passive** costs most where the task needs the behaviour it carried.
 # Again, one trial per cell (fast mode) is a smoke test of the experiment, not a result.
+#
+# What our simulation shows at 20 trials per cell (`data/drawer/eval/fig6/summary.md`,
+# loaded above in full mode): `reduced` fails `start-left` (0/20 against 20/20): with
+# `w_cam` passive nothing turns the camera back to the handle. All three fail
+# `start-right` (0/20): there the robot goes for the wrong prior without looking, a
+# failure of the full system too. Elsewhere all three succeed, and the sum is *not*
+# jerkier (jerk rms 35–45 m/s³ for all; only on `start-right` the sum wanders with
+# 114 m/s³): unlike the paper's fig. 6, our paths rarely conflict enough for summing to
+# hurt. These are honest negative results, not tuned away.
 #
 # ## Full-size results
 #
