@@ -548,23 +548,24 @@ def contact_evidence(obs, f_rest) -> float:
     return _sig((df - CONTACT_N[0]) / CONTACT_N[1])
 
 
+def _image_coords(ray) -> np.ndarray:
+    """Normalised image coordinates (x/z, y/z) of a camera-frame ray (depth clamped)."""
+    r = np.asarray(ray, float)
+    return r[:2] / max(r[2], 1e-3)
+
+
 def sensed_from_obs(obs, R0: np.ndarray, calib: np.ndarray, real: float = 1.0, target: float = TARGET_Q,
                     f_rest=None) -> dict:
     """The network's sensed inputs from one :class:`Observation` (nothing else; ``f_rest``:
     the wrist force at reset, read from an earlier observation)."""
     r = rot_log_np(np.asarray(obs.ee_rot) @ np.asarray(R0).T)
     det = obs.detection
+    z_cam, w, z_end, side = np.zeros(2), 0.0, np.zeros(2), 0.0
     if det is not None and det.detected:
-        ray = np.asarray(det.ray, float)
-        z_cam = ray[:2] / max(ray[2], 1e-3)
+        z_cam = _image_coords(det.ray)
         w = 0.0 if det.truncated else 1.0  # truncated: centroid biased (measured: up to 40 px)
-    else:
-        z_cam, w = np.zeros(2), 0.0
-    if det is not None and det.detected and det.end_ray is not None:
-        er = np.asarray(det.end_ray, float)
-        z_end, side = er[:2] / max(er[2], 1e-3), float(det.end_side)
-    else:
-        z_end, side = np.zeros(2), 0.0
+        if det.end_ray is not None:
+            z_end, side = _image_coords(det.end_ray), float(det.end_side)
     f32 = np.float32
     return {"z_ee": np.concatenate([obs.ee_pos, r]).astype(f32), "z_hand": np.array([obs.hand_command], f32),
             "z_grip": f32(grasp_evidence(obs)), "z_block": f32(contact_evidence(obs, f_rest)),

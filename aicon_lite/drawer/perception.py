@@ -134,7 +134,7 @@ def detect_handle(image: np.ndarray, camera: CameraModel, *, min_area: int = 3,
                   pixel_noise_std: float = 0.0, rng: np.random.Generator | None = None) -> Detection:
     """Segment the handle, return centroid pixel, unit bearing ray, area.
 
-    ``pixel_noise_std`` (px) adds Gaussian noise to the centroid (the
+    ``pixel_noise_std`` (px) adds Gaussian noise to the centroid and the visible end (the
     scenario's ``noise.pixel_std``); it needs ``rng`` for reproducibility.
     """
     mask = handle_mask(image)
@@ -142,12 +142,15 @@ def detect_handle(image: np.ndarray, camera: CameraModel, *, min_area: int = 3,
     if area < min_area:
         return Detection(False, None, None, area, False)
     rows, cols = np.nonzero(mask)
-    u = float(cols.mean()) + 0.5
-    v = float(rows.mean()) + 0.5
-    if pixel_noise_std > 0:
-        if rng is None:
-            raise ValueError("pixel_noise_std > 0 needs an rng")
-        u, v = (float(x) for x in np.array([u, v]) + rng.normal(0.0, pixel_noise_std, 2))
+    if pixel_noise_std > 0 and rng is None:
+        raise ValueError("pixel_noise_std > 0 needs an rng")
+
+    def noisy(u, v):
+        if pixel_noise_std <= 0:
+            return u, v
+        return tuple(float(x) for x in np.array([u, v]) + rng.normal(0.0, pixel_noise_std, 2))
+
+    u, v = noisy(float(cols.mean()) + 0.5, float(rows.mean()) + 0.5)
     top, bottom = rows.min() == 0, rows.max() == mask.shape[0] - 1
     left, right = cols.min() == 0, cols.max() == mask.shape[1] - 1
     truncated = bool(top or bottom or left or right)
@@ -158,10 +161,7 @@ def detect_handle(image: np.ndarray, camera: CameraModel, *, min_area: int = 3,
         # its centre is covered): expected at that column's outer edge; its row: the mean row there
         side = 1 if left else -1
         c = cols.max() if left else cols.min()
-        ue = float(c) + (1.0 if left else 0.0)
-        ve = float(rows[cols == c].mean()) + 0.5
-        if pixel_noise_std > 0:
-            ue, ve = (float(x) for x in np.array([ue, ve]) + rng.normal(0.0, pixel_noise_std, 2))
+        ue, ve = noisy(float(c) + (1.0 if left else 0.0), float(rows[cols == c].mean()) + 0.5)
         end_ray = tuple(float(x) for x in camera.pixel_to_ray(ue, ve))
     return Detection(True, (u, v), tuple(float(x) for x in ray), area, truncated, end_ray, side)
 
