@@ -3,7 +3,8 @@
 * the visible-end bearing update vs the MAP estimate of the same Gaussian prior and
   bearing likelihood, found by a generic optimiser on numpy code written here;
 * the q >= 0 joint limit vs the equality-constrained least-squares (KKT) solution;
-* a missed grasp (hand closed on nothing) vs the fingertip geometry it encodes.
+* a missed grasp (hand closed on nothing) vs the fingertip geometry it encodes, and the
+  truncation it uses vs sampled truncated Gaussians; contact evidence from the wrist force.
 """
 from __future__ import annotations
 
@@ -150,3 +151,54 @@ def test_missed_grasp_puts_the_bar_beyond_the_fingertips():
     # an open hand says nothing of the kind
     m_open, _ = _update(x_b, P, z_hand=1.0, z_grip=0.0)
     np.testing.assert_allclose(m_open, x_b, atol=1e-5)
+
+
+def test_missed_grasp_truncation_matches_sampled_truncated_gaussian():
+    """``truncate_ahead`` (full weight) against samples of N(x, P) kept where (y - b).n >= 0."""
+    rng = np.random.default_rng(0)
+    A = rng.normal(size=(3, 3)) * 0.02
+    P = A @ A.T + 1e-4 * np.eye(3)
+    x = np.array([0.6, 0.05, 0.7])
+    n = np.array([1.0, 0.2, -0.1]) / np.linalg.norm([1.0, 0.2, -0.1])
+    for shift in (-0.01, 0.0, 0.02):  # boundary behind, at and ahead of the mean
+        b = x + shift * n
+        y = rng.multivariate_normal(x, P, size=400_000)
+        keep = y[(y - b) @ n >= 0]
+        m, S = N.truncate_ahead(jnp.asarray(x), jnp.asarray(P), jnp.asarray(b),
+                                jnp.asarray(n), 1.0)
+        np.testing.assert_allclose(np.asarray(m), keep.mean(axis=0), atol=6e-4)
+        np.testing.assert_allclose(np.asarray(S), np.cov(keep.T), atol=2e-5)
+    # weight 0 leaves the belief alone
+    m0, S0 = N.truncate_ahead(jnp.asarray(x), jnp.asarray(P), jnp.asarray(x), jnp.asarray(n), 0.0)
+    np.testing.assert_allclose(np.asarray(m0), x, rtol=1e-6)
+    np.testing.assert_allclose(np.asarray(S0), P, rtol=1e-5)
+
+
+def test_contact_evidence_from_the_wrist_force():
+    """Blocked = the world-frame wrist force departs from the hand's weight at rest by > 30 N."""
+    class Obs:
+        def __init__(self, f):
+            self.f = np.asarray(f, float)
+
+        def ft_world(self):
+            return np.concatenate([self.f, np.zeros(3)])
+
+    rest = np.array([0.3, 0.1, -7.5])
+    assert N.contact_evidence(Obs(rest + [0.5, -1.0, 2.0]), rest) < 1e-3      # moving / pulling
+    assert N.contact_evidence(Obs(rest + [-350.0, 4.0, -150.0]), rest) > 0.999  # pushed into the drawer
+    assert N.contact_evidence(Obs(rest + [-350.0, 0, 0]), None) == 0.0          # no reference: no evidence
+
+
+def test_blocked_open_hand_moves_the_handle_belief_back():
+    """The drawer update with contact evidence: the mean moves towards the robot (against the
+    approach direction); without contact, or with contact far from the belief, it does not."""
+    calib = jnp.asarray(np.concatenate([np.eye(3).ravel(), [0.0, 0.06, -0.1], np.eye(3).ravel()]), jnp.float32)
+    x_ee = jnp.asarray([0.70, 0.0, 0.70, 0.0, 0.0, 0.0])    # approach along +z of R0 = identity
+    x0 = np.array([0.70, 0.0, 0.70 - N.GRASP_OFFSET + 0.004])  # belief 4 mm beyond the grasp point
+    P0 = 1e-4 * np.eye(3)
+    free = _update(x0, P0, x_ee=x_ee, calib=calib, z_block=0.0)[0]
+    blocked = _update(x0, P0, x_ee=x_ee, calib=calib, z_block=1.0)[0]
+    assert float(blocked[2]) < float(free[2]) - 0.004
+    far = x_ee.at[2].add(-0.10)  # contact 10 cm short of the believed bar: something else
+    np.testing.assert_allclose(_update(x0, P0, x_ee=far, calib=calib, z_block=1.0)[0],
+                               _update(x0, P0, x_ee=far, calib=calib, z_block=0.0)[0], atol=1e-3)
