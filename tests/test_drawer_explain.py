@@ -104,7 +104,7 @@ def test_camera_view_draws_the_detection(cond):
     sc, _ = condition(cond)
     env = DrawerEnv(sc, seed=0)
     obs, info = env.reset(0, sc)
-    mean, cov, _, _ = prior_belief(sc, info)
+    mean, cov, *_ = prior_belief(sc, info)
     fig = E.draw_camera_view(obs, info, prior=(mean, cov))
     env.close()
     assert obs.detection.detected and len(fig.axes) == 2

@@ -72,8 +72,9 @@ class PlannerController:
         return []
 
     def reset(self, obs, prior) -> None:
-        mean, cov, (phi, th), _ = prior
+        mean, cov, (phi, th), _, q0 = prior
         self.handle = np.asarray(mean, float)
+        self.q0 = float(q0)
         self.axis = np.asarray(N.axis_of(phi, th), float)
         self.R0 = np.asarray(obs.ee_rot, float)
         self.plan: list = []
@@ -149,7 +150,7 @@ class StateSpacePlanner(PlannerController):
     name = "state-space"
 
     def build_plan(self, obs) -> None:
-        self.plan = self.grasp_and_pull(self.target)
+        self.plan = self.grasp_and_pull(self.target - self.q0)
 
 
 class BeliefSpacePlanner(PlannerController):
@@ -220,7 +221,7 @@ class BeliefSpacePlanner(PlannerController):
 
     def _final_pull(self, obs) -> None:
         done = float((np.asarray(obs.ee_pos, float) - self.p_start) @ self.axis)
-        self.plan.append(("pull", self.target - done))
+        self.plan.append(("pull", self.target - self.q0 - done))
 
 
 def make_baseline(name: str, seed: int = 0, target: float = N.TARGET_Q):

@@ -60,13 +60,20 @@ def decider(par: N.NetParams = N.NetParams()):
 
 
 def prior_belief(scenario, info0):
-    """The estimator's prior as the scenario defines it (true closed handle/axis + offsets)."""
+    """The estimator's prior as the scenario defines it (true handle/axis + offsets).
+
+    Returns ``(handle mean, handle cov, (phi, theta), axis cov, q0)``: the handle where
+    it is at reset (closed position + ``q0`` along the axis, plus the offset) and the
+    opening ``q0`` the robot is told the drawer starts at (0 unless a closing task).
+    """
     pr = scenario.prior
-    mean = np.asarray(info0.handle_closed_pos, float) + np.asarray(pr.handle_offset, float)
+    q0 = float(scenario.drawer_q0)
+    mean = np.asarray(info0.handle_closed_pos, float) + q0 * np.asarray(info0.drawer_axis, float) \
+        + np.asarray(pr.handle_offset, float)
     phi, th = N.spherical(info0.drawer_axis)
     phi += math.radians(pr.axis_offset_deg[0])
     th += math.radians(pr.axis_offset_deg[1])
-    return mean, np.asarray(pr.handle_cov, float), (phi, th), np.asarray(pr.axis_cov, float)
+    return mean, np.asarray(pr.handle_cov, float), (phi, th), np.asarray(pr.axis_cov, float), q0
 
 
 @dataclass
@@ -109,11 +116,11 @@ class AiconController:
         return self.c.path_labels()
 
     def reset(self, obs, prior) -> None:
-        mean, cov, axis, axis_cov = prior
+        mean, cov, axis, axis_cov, q0 = prior
         self.R0 = np.asarray(obs.ee_rot, float)
         self.calib = N.calib_vector(self.R0, obs.camera)
         self.f_rest = obs.ft_world()[:3]  # the hand's weight, as the wrist sensor reads it at rest
-        self.state = {k: jnp.asarray(v) for k, v in N.initial_state(obs, mean, cov, axis, axis_cov).items()}
+        self.state = {k: jnp.asarray(v) for k, v in N.initial_state(obs, mean, cov, axis, axis_cov, q0).items()}
         self.action = {"a_ee": jnp.zeros(6), "a_hand": jnp.zeros(1)}
         self.zero = dict(self.action)
         self.key = jax.random.PRNGKey(self.seed)

@@ -38,6 +38,7 @@ from .scene import ARM_KP, ARM_KV, MAX_OPENING, TIMESTEP, build_model, cabinet_q
 
 V_MAX, W_MAX = 0.5, 1.5          # twist caps (m/s, rad/s)
 IK_DAMPING = 0.01
+IK_SIGMA_EPS, IK_DAMPING_MAX = 0.04, 0.08  # singularity-robust damping (kinematics.dls_velocity)
 NULL_GAIN = 0.5                  # 1/s, pull towards the start posture in the null space
 JOINT_MARGIN = 0.03              # rad kept from every joint limit
 QDOT_MAX = 2.0                   # rad/s
@@ -129,6 +130,7 @@ class DrawerEnv:
         d.qpos[list(ids.finger_qpos)] = MAX_OPENING / 2
         d.ctrl[list(ids.arm_act)] = q0
         d.ctrl[ids.grip_act] = 1.0
+        d.qpos[ids.drawer_qpos] = sc.drawer_q0
         self.t = 0.0
         self._heavy = dist.heavy_init(sc.disturbances)
         self._set_cabinet(0.0)
@@ -175,7 +177,7 @@ class DrawerEnv:
         self._R_ref = rot_exp(v[3:] * dt) @ self._R_ref
         p, R, J = self._fk(self._q_des, jac=True)
         qdot = dls_velocity(J, pose_error(self._p_ref, self._R_ref, p, R) / dt, IK_DAMPING,
-                            self._q_des, self._q_rest, NULL_GAIN)
+                            self._q_des, self._q_rest, NULL_GAIN, IK_SIGMA_EPS, IK_DAMPING_MAX)
         q_old = self._q_des
         q_act = d.qpos[list(ids.arm_qpos)]
         q_new = limit_step(q_old, qdot, dt, self.q_lo, self.q_hi, JOINT_MARGIN, QDOT_MAX,

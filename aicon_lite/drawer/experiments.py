@@ -33,15 +33,16 @@ def condition(name: str):
 
     base = {"nominal": "default", "uncertain": "uncertain", "light-disturbance": "light",
             "heavy-disturbance": "heavy"}
-    if name == "nominal":  # the default task, the cabinet pose drawn per seed in the nominal range
-        return load_scenario("default").replace(name="nominal", randomize=load_scenario("randomized").randomize), TARGET
+    # the nominal range of cabinet poses, drawn per seed: nominal and every fig. 6 variant
+    nominal = load_scenario("default").replace(randomize=load_scenario("randomized").randomize)
+    if name == "nominal":
+        return nominal.replace(name="nominal"), TARGET
     if name in base:
         return load_scenario(base[name]), TARGET
     if name.startswith("start-"):  # ablation start configurations (fig. 6): the handle starts
         # out of view and the prior is off by ~4 cm (std 3 cm): the robot must first bring the
         # handle into view and localise it (behaviours a, b) before a grasp can work
         from .scenario import Prior
-        sc = load_scenario("default")
         q0 = list(DEFAULT_Q0)
         if name == "start-left":      # arm turned left: handle out of view to the side
             q0[0] += 0.6
@@ -52,20 +53,21 @@ def condition(name: str):
         else:
             raise ValueError(f"unknown start condition {name!r}")
         prior = Prior(handle_offset=(0.0, 0.03, 0.025), handle_cov=((9e-4, 0, 0), (0, 9e-4, 0), (0, 0, 9e-4)))
-        return sc.replace(name=name, robot_q0=tuple(q0), prior=prior), TARGET
+        return nominal.replace(name=name, robot_q0=tuple(q0), prior=prior), TARGET
     if name.startswith("task-"):      # alternative tasks (fig. 6): another target opening
-        sc = load_scenario("default")
         if name == "task-open10":
-            return sc.replace(name=name), 0.10
+            return nominal.replace(name=name), 0.10
         if name == "task-open30":
-            return sc.replace(name=name), 0.30
+            return nominal.replace(name=name), 0.30
+        if name == "task-close":      # the drawer starts open by 20 cm: grasp it and push it shut
+            return nominal.replace(name=name, drawer_q0=0.20), 0.0
         raise ValueError(f"unknown task {name!r}")
     from .scenario import Scenario
     return Scenario.from_json(name), TARGET
 
 
 CONDITIONS = ("nominal", "uncertain", "light-disturbance", "heavy-disturbance")
-ABLATION_CONDITIONS = ("start-left", "start-right", "start-up", "task-open10", "task-open30")
+ABLATION_CONDITIONS = ("start-left", "start-right", "start-up", "task-open10", "task-open30", "task-close")
 
 
 def make_controller(name: str, seed: int = 0, target: float = TARGET):

@@ -82,9 +82,23 @@ def pose_error(p_target, R_target, p, R) -> np.ndarray:
 
 
 def dls_velocity(J: np.ndarray, v: np.ndarray, damping: float = 0.01,
-                 q=None, q_rest=None, k_null: float = 0.0) -> np.ndarray:
-    """Joint velocities realising twist ``v`` (6,) with Jacobian ``J`` (6, n)."""
-    JJt = J @ J.T + damping ** 2 * np.eye(J.shape[0])
+                 q=None, q_rest=None, k_null: float = 0.0,
+                 sigma_eps: float = 0.0, damping_max: float = 0.0) -> np.ndarray:
+    """Joint velocities realising twist ``v`` (6,) with Jacobian ``J`` (6, n).
+
+    ``sigma_eps > 0``: singularity-robust damping [Nakamura & Hanafusa 1986; Chiaverini
+    1997]. When the smallest singular value ``s`` of ``J`` drops below ``sigma_eps``,
+    ``lambda^2 = damping^2 + damping_max^2 (1 - (s / sigma_eps)^2)``. A fixed small
+    lambda amplifies the near-singular direction up to ``1 / (2 lambda)``: at the
+    Panda's shoulder singularity (joint 2 near 0, joints 1 and 3 aligned) a yawing
+    reach then spins joints 1 and 3 in opposite directions into their limits.
+    """
+    lam2 = damping ** 2
+    if sigma_eps > 0:
+        s_min = float(np.linalg.svd(J, compute_uv=False)[-1])
+        if s_min < sigma_eps:
+            lam2 += damping_max ** 2 * (1.0 - (s_min / sigma_eps) ** 2)
+    JJt = J @ J.T + lam2 * np.eye(J.shape[0])
     Jpinv = J.T @ np.linalg.solve(JJt, np.eye(J.shape[0]))
     qdot = Jpinv @ v
     if k_null > 0 and q is not None and q_rest is not None:

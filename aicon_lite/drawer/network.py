@@ -25,7 +25,7 @@ Quantities (per tick ``t``; ``prev`` = tick ``t-1``)::
                 x_kin, Sigma_kin <- prev both, x_drawer, Sigma_drawer, w_grasp, prev w_grasp
                             (phi, theta, q, p): handle = p + q * axis(phi, theta); q, phi,
                             theta get process noise while grasped, p while not)
-    connections p_visible <- x_ee, prev x_drawer          (handle angle vs field of view)
+    connections p_visible <- x_ee, prev x_drawer, prev Sigma_drawer  (handle angle vs field of view)
                 w_cam     <- p_visible, prev w_grasp       regime (p_visible):
                             p_visible * (1 - p_grasped) as the camera weight
                 p_grasped <- x_ee, x_hand, x_drawer, Sigma_drawer, prev x_kin, z_grip
@@ -92,6 +92,7 @@ NEAR = 0.012               #: m, scale of "fingers around the bar" (closing help
 MISS_REACH = 0.020         #: m, a hand closed on nothing: the bar centre lies at least this far past
                            #: the TCP (finger boxes reach 9 mm past it, bar radius 11 mm; scene.py)
 PIX_STD = 2.0              #: px, assumed bearing noise (centroid + detector)
+VIS_SIGMAS = 1.5           #: handle std (rms per axis) added to the bar's extent in p_visible
 END_GATE = 0.02            #: m, the visible end is used while sqrt(trace Sigma_drawer) is below this
 BAR_RADIUS = 0.011         #: m, radius of the handle bar (a capsule: its ends are half spheres)
 Q_DRAWER = 0.0005          #: m per tick, handle process noise (not grasped)
@@ -176,16 +177,23 @@ def f_x_hand(x, a, z, real):
     return pred + real * (z - pred)
 
 
-def f_p_visible(x_drawer_prev, x_ee, calib, par: NetParams):
+def f_p_visible(x_drawer_prev, Sigma_prev, x_ee, calib, par: NetParams):
+    """Is the whole handle in the field of view? The handle's angle vs the camera's
+    field of view (§V-A), for the bar *wherever the belief allows it to be*: its
+    angular extent is widened by VIS_SIGMAS position std (rms over the axes). A close
+    view of a poorly known handle is thus not counted on (the real bar may well be cut by
+    the image side there, and a cut blob is not measured); the robot first looks from
+    where the bar fits with that margin, and comes closer as the belief tightens."""
     v = to_cam(x_drawer_prev, x_ee, calib)
     z = jnp.maximum(v[2], 1e-3)
     ax, ay = jnp.arctan2(v[0], z), jnp.arctan2(v[1], z)
+    margin = VIS_SIGMAS * jnp.sqrt(jnp.trace(Sigma_prev) / 3.0 + 1e-10)
     # the whole bar must be in view (a truncated blob's centroid is biased and unused)
-    half_bar = jnp.arctan(BAR_HALF / z)
+    half_bar = jnp.arctan((BAR_HALF + margin) / z)
     front = _window(jax.nn.relu(0.06 - v[2]), 0.0, 0.03)
     # soft windows (0.08 rad): the gradient must still point back into view from far outside
     return front * _window(jnp.sqrt(ax * ax + 1e-8) + half_bar, 0.95 * par.half_fov_x, 0.08) * \
-        _window(ay, 0.9 * par.half_fov_y, 0.08)
+        _window(jnp.sqrt(ay * ay + 1e-8) + jnp.arctan(margin / z), 0.9 * par.half_fov_y, 0.08)
 
 
 def grasp_quality(x_ee, x_hand, x_drawer, Sigma, x_kin, calib, enclose=1.0):
@@ -252,29 +260,33 @@ def f_w_grasp(p_grasped):
     return p_grasped * (W_LIN + (1.0 - W_LIN) * p_grasped)
 
 
-def _bearing_update(b: Gaussian, z, point, w, x_ee, calib, real, par) -> Gaussian:
+def _bearing_update(b: Gaussian, z, point, w, x_ee, calib, real, par, along=None) -> Gaussian:
     """One camera bearing of the handle point ``point(x)`` (x: the bar centre), weight ``w``.
 
     A real innovation inconsistent with the belief (NIS above the gate NIS_GATE) says
     the handle moved (a disturbance): the covariance is first inflated by the
     discrepancy, in all directions (the ray's depth included), so that triangulation is
     worth it again. Then the iterated update; zero innovation in decisions.
+    ``along``: a 2-vector in the image; the bearing is then only known across it (a point
+    somewhere on that image line: noise ``|along|`` along it).
     """
     def h(y):
         return bearing(point(y), x_ee, calib)
 
     x, P = b
-    r2 = (PIX_STD / par.focal_px) ** 2
+    r2 = (PIX_STD / par.focal_px) ** 2 * jnp.eye(2)
+    if along is not None:
+        r2 = r2 + jnp.outer(along, along)
 
     def inflate(P):
         Hc = jax.jacfwd(h)(x)
         nu = real * (z - h(x))
-        nis = nu @ jnp.linalg.solve(Hc @ P @ Hc.T + r2 * jnp.eye(2), nu)
+        nis = nu @ jnp.linalg.solve(Hc @ P @ Hc.T + r2, nu)
         depth = jnp.maximum(to_cam(point(x), x_ee, calib)[2], 0.05)
         return (P + w * jax.nn.relu(1.0 - NIS_GATE / (nis + 1e-9)) * (nu @ nu) * depth ** 2 * jnp.eye(3),)
 
     (P,) = _in_estimation(real, inflate, P)
-    return ekf_update_predicted(Gaussian(x, P), z, h, r2 * jnp.eye(2), w, real)
+    return ekf_update_predicted(Gaussian(x, P), z, h, r2, w, real)
 
 
 def bar_end(x, s, bar, cam_pos):
@@ -355,8 +367,18 @@ def _drawer_update(x, P, a_ee, x_ee, w_cam, w_grasp_prev, z_cam, z_end, end_side
         s = end_side * jnp.sign(Rc[:, 0] @ bar)
         tight = jax.nn.sigmoid((END_GATE ** 2 - jnp.trace(P)) / (0.1 * END_GATE ** 2))
         w_end = real * jnp.abs(end_side) * (1.0 - w_grasp_prev) * tight
-        return tuple(_bearing_update(Gaussian(x, P), z_end, lambda y: bar_end(y, s, bar, pc), w_end,
-                                     x_ee, calib, real, par))
+        b = _bearing_update(Gaussian(x, P), z_end, lambda y: bar_end(y, s, bar, pc), w_end,
+                            x_ee, calib, real, par)
+        # The cut blob's centroid is the centre of the *visible part* of the bar: a point on
+        # the bar's image line, biased along it (up to the half length), unbiased across it.
+        # So it is a bearing known across the line only (noise BAR_HALF / depth along it),
+        # usable however loose the belief: from a close, side-cut view it still tells the
+        # bar's height and, with the viewpoint changing, its depth.
+        depth = jnp.maximum(to_cam(b.mean, x_ee, calib)[2], 0.05)
+        u = bearing(b.mean + 0.01 * bar, x_ee, calib) - bearing(b.mean - 0.01 * bar, x_ee, calib)
+        u = u / jnp.sqrt(u @ u + 1e-12) * BAR_HALF / depth
+        w_line = real * jnp.abs(end_side) * (1.0 - w_grasp_prev)
+        return tuple(_bearing_update(b, z_cam, lambda y: y, w_line, x_ee, calib, real, par, along=u))
 
     x, P = _in_estimation(real, visible_end, *b)
     return x, P + SIG_MIN * jnp.eye(3)
@@ -461,7 +483,8 @@ def declare(par: NetParams = NetParams()) -> Network:
     net.component("x_hand", lambda x, a, z, r: f_x_hand(x, a, z[0] * jnp.ones(1), r),
                   inputs=(prev("x_hand"), "a_hand", "z_hand", "real"), shape=(1,), doc="hand 0 closed .. 1 open")
     net.connection("p_visible", functools.partial(f_p_visible, par=par),
-                   inputs=(prev("x_drawer"), "x_ee", "calib"), shape=(), doc="handle inside the field of view")
+                   inputs=(prev("x_drawer"), prev("Sigma_drawer"), "x_ee", "calib"), shape=(),
+                   doc="handle inside the field of view (with a margin for its uncertainty)")
     net.connection("w_cam", f_w_cam, inputs=("p_visible", prev("w_grasp"), "w_det", "real"), shape=(),
                    regime=("p_visible",), doc="camera -> handle interconnection weight")
     drawer_inputs = (prev("x_drawer"), prev("Sigma_drawer"), "a_ee", "x_ee", "w_cam", prev("w_grasp"),
@@ -578,11 +601,13 @@ def spherical(axis: np.ndarray) -> tuple[float, float]:
     return math.atan2(a[1], a[0]), math.asin(float(np.clip(a[2], -1, 1)))
 
 
-def initial_state(obs, handle_mean, handle_cov, axis_phi_theta, axis_cov, q_std: float = 0.001) -> dict:
+def initial_state(obs, handle_mean, handle_cov, axis_phi_theta, axis_cov, q0: float = 0.0,
+                  q_std: float = 0.001) -> dict:
     """Network state at reset from the robot's own pose and the scenario's *prior* (not the truth).
 
-    The drawer starts closed (``q = 0``, std ``q_std`` = 1 mm): a handle found elsewhere
-    before the first grasp is then explained by the closed position ``p``, not by ``q``.
+    The drawer starts at the opening ``q0`` it is said to have (0: closed), std ``q_std``
+    = 1 mm: a handle found elsewhere before the first grasp is then explained by the
+    closed position ``p = handle - q0 axis``, not by ``q``.
     """
     f32 = np.float32
     phi, th = axis_phi_theta
@@ -590,8 +615,9 @@ def initial_state(obs, handle_mean, handle_cov, axis_phi_theta, axis_cov, q_std:
     Sk[:2, :2] = np.asarray(axis_cov, float)
     Sk[2, 2] = q_std ** 2
     Sk[3:, 3:] = np.asarray(handle_cov, float)
+    p = np.asarray(handle_mean, float) - q0 * np.asarray(axis_of(phi, th), float)
     return {"x_ee": np.concatenate([obs.ee_pos, np.zeros(3)]).astype(f32),
             "x_hand": np.array([obs.hand_command], f32),
             "x_drawer": np.asarray(handle_mean, f32), "Sigma_drawer": np.asarray(handle_cov, f32),
-            "x_kin": np.array([phi, th, 0.0, *handle_mean], f32), "Sigma_kin": Sk.astype(f32),
+            "x_kin": np.array([phi, th, q0, *p], f32), "Sigma_kin": Sk.astype(f32),
             "w_grasp": f32(0.0)}

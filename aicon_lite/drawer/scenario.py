@@ -195,6 +195,7 @@ class Scenario:
     handle_height: float = 0.70
     drawer_axis: tuple[float, float, float] = (1.0, 0.0, 0.0)
     drawer_travel: float = 0.35
+    drawer_q0: float = 0.0           #: m, opening at reset (0: closed; > 0 for a closing task)
     drawer_damping: float = 10.0     #: N s/m on the slide joint
     drawer_friction: float = 2.5     #: N, dry friction (frictionloss) on the slide
     robot_q0: tuple[float, ...] = DEFAULT_Q0
@@ -241,6 +242,10 @@ class Scenario:
             raise ValueError(f"drawer_travel: must be >= 0 (got {self.drawer_travel})")
         if not 0.30 <= self.drawer_travel <= 0.45:
             raise ValueError(f"drawer_travel: must be in [0.30, 0.45] m (got {self.drawer_travel})")
+        _finite("drawer_q0", self.drawer_q0)
+        if not 0.0 <= self.drawer_q0 <= min(0.25, self.drawer_travel - 0.05):
+            raise ValueError(f"drawer_q0: must be in [0, 0.25] m and 5 cm short of the travel "
+                             f"(got {self.drawer_q0})")
         _nonneg("drawer_damping", self.drawer_damping)
         _nonneg("drawer_friction", self.drawer_friction)
         el = abs(math.asin(ax[2] / n)) + math.radians(self.randomize.axis_tilt_deg)
