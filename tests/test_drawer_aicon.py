@@ -116,6 +116,7 @@ def test_motion_metrics_use_every_tick_not_the_thinned_log():
         assert thin.summary()[key] == pytest.approx(full.summary()[key], rel=1e-9)
         assert full.summary()[key] == pytest.approx(ref[key], rel=1e-4)   # the log rounds to 6 digits
     assert full.summary()["path_length"] > 0.05
+    assert 0.0 <= full.summary()["align_sum_below_0.9"] <= 1.0 and -1.0 <= full.summary()["align_sum_median"] <= 1.0
 
 
 @pytest.fixture(scope="module")
@@ -179,6 +180,29 @@ def test_behaviour_b_brings_handle_back_into_view():
     pv, det, vis = log.column("p_visible"), log.column("detected"), log.column("visible")
     assert vis[0] < 0.5 and det[0] < 0.5, "starts with the handle outside the view"
     assert pv[:50].max() > 0.8 and det[:50].max() > 0.5, "in view and detected within 2 s"
+
+
+def test_task_close_pushes_an_open_drawer_shut():
+    """Fig. 6's third task: the drawer starts open by 20 cm (and the robot is told so: the
+    prior's q is 0.20, its closed position p the handle minus that); goal q* = 0."""
+    sc, target = condition("task-close")
+    assert target == 0.0 and sc.drawer_q0 == 0.20
+    log = run_episode("aicon", sc, seed=0, target=target, time_limit=20.0)
+    q_est, true_q = log.column("q_est"), log.column("true_q")
+    assert abs(q_est[0] - 0.20) < 1e-6 and abs(true_q[0] - 0.20) < 1e-3
+    assert log.success, log.reason
+    assert abs(log.final_q) <= 0.02 and log.column("grasped").any()   # pushed shut, by the handle
+
+
+def test_align_sum_is_the_cosine_of_steepest_and_sum():
+    from aicon_lite.drawer.controller import align_sum
+
+    g = {"a_ee": np.array([[3.0, 0, 0, 0, 0, 0], [0, 3.0, 0, 0, 0, 0], [0, 0, 1.0, 0, 0, 0]]),
+         "a_hand": np.array([[0.0], [0.0], [1.0]])}
+    tot = {k: v.sum(axis=0) for k, v in g.items()}
+    norms = np.linalg.norm(np.concatenate([g["a_ee"], g["a_hand"]], axis=1), axis=1)
+    assert align_sum(g, tot, norms) == pytest.approx(3.0 / np.sqrt(9 + 9 + 1 + 1))
+    assert align_sum({k: v[:1] for k, v in g.items()}, {k: v[0] for k, v in g.items()}, norms[:1]) == 1.0
 
 
 def test_alternative_target_is_a_sensed_input():

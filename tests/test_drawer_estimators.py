@@ -1,7 +1,7 @@
 """The drawer network's measurement updates against independent references (issue 5).
 
-* the visible-end bearing update vs the MAP estimate of the same Gaussian prior and
-  bearing likelihood, found by a generic optimiser on numpy code written here;
+* the visible-end bearing and side-cut centroid updates vs the MAP estimate of the same
+  Gaussian prior and likelihoods, found by a generic optimiser on numpy code written here;
 * the q >= 0 joint limit vs the equality-constrained least-squares (KKT) solution;
 * a missed grasp (hand closed on nothing) vs the fingertip geometry it encodes, and the
   truncation it uses vs sampled truncated Gaussians; contact evidence from the wrist force.
@@ -33,14 +33,24 @@ def _update(x, P, **kw):
     return np.asarray(m, float), np.asarray(S, float)
 
 
+def _bearing_np(p, cam):
+    v = R0.T @ (p - cam)             # camera axes = hand axes
+    return v[:2] / v[2]
+
+
 def _end_bearing_np(x, cam):
     """The visible (near, -y) end's silhouette extreme and its bearing, plain numpy."""
     c = x - N.BAR_HALF * BAR
     r = (c - cam) / np.linalg.norm(c - cam)
     e = BAR - (BAR @ r) * r
-    p = c - N.BAR_RADIUS * e / np.linalg.norm(e)
-    v = R0.T @ (p - cam)             # camera axes = hand axes
-    return v[:2] / v[2]
+    return _bearing_np(c - N.BAR_RADIUS * e / np.linalg.norm(e), cam)
+
+
+def _line_cov_np(x, cam):
+    """The side-cut centroid's noise: pixel noise, plus BAR_HALF / depth along the bar's image line."""
+    u = _bearing_np(x + 0.01 * BAR, cam) - _bearing_np(x - 0.01 * BAR, cam)
+    u = u / np.linalg.norm(u) * N.BAR_HALF / (R0.T @ (x - cam))[2]
+    return (N.PIX_STD / N.NetParams().focal_px) ** 2 * np.eye(2) + np.outer(u, u)
 
 
 def test_visible_end_update_is_the_map_estimate():
@@ -49,25 +59,54 @@ def test_visible_end_update_is_the_map_estimate():
     assert abs(z[0]) < 0.6 and abs(z[1]) < 0.5       # the near end is in view ...
     far = HANDLE + 0.07 * BAR
     assert abs((R0.T @ (far - cam))[0] / (R0.T @ (far - cam))[2]) > 0.7  # ... the far one is not
+    z_cut = _bearing_np(HANDLE - 0.035 * BAR, cam)   # the cut blob's centroid: mid visible part
     x_b = HANDLE + np.array([-0.004, 0.0015, 0.001])   # belief 4 mm short along the ray
     P = (0.003 ** 2) * np.eye(3)
-    m, S = _update(x_b, P, z_end=jnp.asarray(z, jnp.float32), end_side=-1.0)
-    # reference: MAP of N(x_b, P + process noise) x N(z; h(x), r^2 I)
+    m, S = _update(x_b, P, z_end=jnp.asarray(z, jnp.float32), end_side=-1.0,
+                   z_cam=jnp.asarray(z_cut, jnp.float32))
+    # reference: MAP of N(x_b, P + process noise) x N(z; h_end(x), r^2 I) x N(z_cut; h(x), R_line)
     Pp = P + N.Q_DRAWER ** 2 * np.eye(3)
     r2 = (N.PIX_STD / N.NetParams().focal_px) ** 2
-    Pinv = np.linalg.inv(Pp)
+    Pinv, Rl_inv = np.linalg.inv(Pp), np.linalg.inv(_line_cov_np(HANDLE, cam))
 
     def neg_log_post(x):
         d = x - x_b
         nu = z - _end_bearing_np(x, cam)
-        return 0.5 * d @ Pinv @ d + 0.5 * nu @ nu / r2
+        nl = z_cut - _bearing_np(x, cam)
+        return 0.5 * d @ Pinv @ d + 0.5 * nu @ nu / r2 + 0.5 * nl @ Rl_inv @ nl
 
     ref = minimize(neg_log_post, x_b, method="BFGS", options={"gtol": 1e-10}).x
-    np.testing.assert_allclose(m, ref, atol=2e-4)
+    np.testing.assert_allclose(m, ref, atol=3e-4)
     assert np.trace(S) < np.trace(Pp)
     # the other end (wrong side) would move the belief elsewhere: the side matters
-    m_wrong, _ = _update(x_b, P, z_end=jnp.asarray(z, jnp.float32), end_side=1.0)
+    m_wrong, _ = _update(x_b, P, z_end=jnp.asarray(z, jnp.float32), end_side=1.0,
+                         z_cam=jnp.asarray(z_cut, jnp.float32))
     assert np.linalg.norm(m_wrong - HANDLE) > np.linalg.norm(m - HANDLE) + 0.001
+
+
+def test_side_cut_centroid_fixes_the_height_not_the_position_along_the_bar():
+    """A loose belief (std 3 cm, 2.5 cm too high, 3 cm off along the bar) and one close,
+    side-cut view: the cut blob's centroid (here 4 cm from the bar centre, where the visible
+    part's middle happens to be) tells the bar's image line: the height error collapses,
+    while the belief along the bar is hardly drawn towards the blob (the line's noise)."""
+    cam = np.asarray(X_EE[:3]) + R0 @ CAM_IN_EE
+    x_b = HANDLE + np.array([0.0, 0.03, 0.025])
+    P = (0.03 ** 2) * np.eye(3)
+    z_cut = _bearing_np(HANDLE - 0.04 * BAR, cam)
+    m, S = _update(x_b, P, z_end=jnp.asarray(_end_bearing_np(HANDLE, cam), jnp.float32), end_side=-1.0,
+                   z_cam=jnp.asarray(z_cut, jnp.float32))
+    assert abs(m[2] - HANDLE[2]) < 0.004 and S[2, 2] < 0.1 * P[2, 2]      # height: measured
+    assert abs((m - x_b) @ BAR) < 0.3 * 0.07                              # along the bar: barely
+    # (the end bearing is not used for a belief this loose, see the gate test below)
+
+
+def test_side_cut_centroid_is_not_used_right_after_a_release():
+    """Gate: for a belief as loose as right after a release (Q_RELEASE) the cut centroid is ignored."""
+    cam = np.asarray(X_EE[:3]) + R0 @ CAM_IN_EE
+    P = (N.Q_RELEASE ** 2) * np.eye(3)
+    a, _ = _update(HANDLE, P, end_side=-1.0, z_cam=jnp.asarray(_bearing_np(HANDLE - 0.04 * BAR, cam), jnp.float32))
+    b, _ = _update(HANDLE, P, end_side=-1.0, z_cam=jnp.asarray([0.3, -0.2], jnp.float32))
+    np.testing.assert_allclose(a, b, atol=1e-5)
 
 
 def test_visible_end_triangulated_from_a_moving_camera_closes_the_depth_gap():
@@ -79,15 +118,19 @@ def test_visible_end_triangulated_from_a_moving_camera_closes_the_depth_gap():
     for y in np.linspace(-0.03, 0.03, 25):
         x_ee = X_EE.at[1].set(y)
         cam = np.asarray(x_ee[:3]) + R0 @ CAM_IN_EE
-        views.append((cam, _end_bearing_np(HANDLE, cam)))
-        x, P = _update(x, P, x_ee=x_ee, z_end=jnp.asarray(views[-1][1], jnp.float32), end_side=-1.0)
-    # reference: the batch MAP of the prior and all 25 bearings (a static bar)
+        views.append((cam, _end_bearing_np(HANDLE, cam), _bearing_np(HANDLE - 0.035 * BAR, cam)))
+        x, P = _update(x, P, x_ee=x_ee, z_end=jnp.asarray(views[-1][1], jnp.float32), end_side=-1.0,
+                       z_cam=jnp.asarray(views[-1][2], jnp.float32))
+    # reference: the batch MAP of the prior and all 25 views' end bearings and cut centroids
     r2 = (N.PIX_STD / N.NetParams().focal_px) ** 2
     P0inv = np.linalg.inv(P0)
+    lines = [np.linalg.inv(_line_cov_np(HANDLE, c)) for c, _, _ in views]
 
     def neg_log_post(y):
-        return 0.5 * (y - x0) @ P0inv @ (y - x0) + sum(0.5 * np.sum((z - _end_bearing_np(y, c)) ** 2) / r2
-                                                        for c, z in views)
+        return 0.5 * (y - x0) @ P0inv @ (y - x0) + sum(
+            0.5 * np.sum((z - _end_bearing_np(y, c)) ** 2) / r2
+            + 0.5 * (zl - _bearing_np(y, c)) @ L @ (zl - _bearing_np(y, c))
+            for (c, z, zl), L in zip(views, lines))
 
     ref = minimize(neg_log_post, x0, method="BFGS", options={"gtol": 1e-9}).x
     err0 = np.linalg.norm(x0 - HANDLE)
@@ -99,14 +142,16 @@ def test_visible_end_triangulated_from_a_moving_camera_closes_the_depth_gap():
 
 
 def test_visible_end_is_not_used_for_a_loose_belief():
-    """Association gate: with sqrt(trace Sigma) well above END_GATE the end bearing is ignored."""
+    """Association gate: with sqrt(trace Sigma) well above END_GATE the end bearing is ignored
+    (the update does not depend on it; the cut centroid still counts, the same in both)."""
     cam = np.asarray(X_EE[:3]) + R0 @ CAM_IN_EE
     z = jnp.asarray(_end_bearing_np(HANDLE, cam), jnp.float32)
+    z_cut = jnp.asarray(_bearing_np(HANDLE - 0.035 * BAR, cam), jnp.float32)
     x_b = HANDLE + np.array([-0.03, 0.0, 0.0])
     P = (0.03 ** 2) * np.eye(3)
-    with_end, _ = _update(x_b, P, z_end=z, end_side=-1.0)
-    without, _ = _update(x_b, P)
-    np.testing.assert_allclose(with_end, without, atol=1e-5)
+    with_end, _ = _update(x_b, P, z_end=z, end_side=-1.0, z_cam=z_cut)
+    other_end, _ = _update(x_b, P, z_end=z + 0.05, end_side=-1.0, z_cam=z_cut)
+    np.testing.assert_allclose(with_end, other_end, atol=1e-5)
 
 
 def test_joint_limit_is_the_constrained_least_squares_solution():

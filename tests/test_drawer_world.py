@@ -63,6 +63,8 @@ def test_example_scenarios_load_and_round_trip(tmp_path):
     ({"disturbances": [{"kind": "earthquake"}]}, "disturbances[0].kind"),
     ({"disturbances": [{"kind": "light", "when": 1}]}, "disturbances[0].when"),
     ({"camera_width": 12.5}, "camera_width"),
+    ({"drawer_q0": 0.32}, "drawer_q0"),
+    ({"drawer_q0": -0.01}, "drawer_q0"),
 ])
 def test_bad_scenarios_name_the_field(change, field):
     d = Scenario().to_dict()
@@ -161,6 +163,42 @@ def test_joint_limits_never_violated(env):
             assert np.all(np.isfinite(obs.ee_pos))
             closest = min(closest, float(np.min(np.minimum(hi - info.joint_pos, info.joint_pos - lo))))
     assert closest < 0.05          # the test really reached the limits
+
+
+def test_dls_damping_grows_only_near_a_singularity():
+    from aicon_lite.drawer.kinematics import dls_velocity
+    rng = np.random.default_rng(0)
+    U, _ = np.linalg.qr(rng.normal(size=(6, 6)))
+    V, _ = np.linalg.qr(rng.normal(size=(7, 7)))
+    v = rng.normal(size=6)
+    for s_min in (0.2, 0.05, 0.01, 0.001):
+        J = U @ np.diag([2.0, 1.7, 1.3, 0.3, 0.2, s_min]) @ V[:6]
+        plain = dls_velocity(J, v, 0.01)
+        robust = dls_velocity(J, v, 0.01, sigma_eps=0.04, damping_max=0.08)
+        if s_min >= 0.04:       # away from the singularity: the plain DLS step, exactly
+            np.testing.assert_allclose(robust, plain, rtol=1e-12)
+        else:                   # near it: the near-singular direction's gain is bounded
+            gain = abs(V[5] @ robust) / abs(U[:, 5] @ v)
+            lam2 = 0.01 ** 2 + 0.08 ** 2 * (1 - (s_min / 0.04) ** 2)
+            np.testing.assert_allclose(gain, s_min / (s_min ** 2 + lam2), rtol=1e-6)
+            assert gain < 0.5 / 0.01 and np.linalg.norm(robust) < np.linalg.norm(plain)
+
+
+def test_a_twist_through_the_shoulder_singularity_does_not_spin_the_arm():
+    """Joint 2 near 0 aligns joints 1 and 3 (Panda numbering; q[0], q[2] here). A start-right
+    reach passed this pose; a fixed lambda = 0.01 then spun q[0] and q[2] by 0.5 rad in
+    opposite directions within 0.4 s (and on into their limits)."""
+    q0 = (0.86, -0.09, -0.9, -1.87, -0.14, 3.39, -1.5)
+    e = DrawerEnv(Scenario(robot_q0=q0))
+    obs, info = e.reset(0)
+    a = np.array([0.043, 0.041, -0.004, 0.02, 0.133, 0.066])
+    p0 = obs.ee_pos.copy()
+    for _ in range(10):
+        obs, info = e.step(a, 0.0)
+    e.close()
+    spin = np.abs(info.joint_pos - np.asarray(q0))[[0, 2]]
+    assert np.all(spin < 0.25), spin
+    assert np.linalg.norm(obs.ee_pos - p0) > 0.5 * np.linalg.norm(a[:3]) * 0.4   # and it still moves
 
 
 # ------------------------------------------------------------------ force-torque
@@ -299,6 +337,17 @@ def test_in_hand_camera_detection_agrees_with_info(env):
     for _ in range(30):
         obs, info = env.step([0, 0, 0, 0, 0, 1.2], 0.0)
     assert not info.handle_visible and not obs.detection.detected and obs.detection.ray is None
+
+
+def test_a_drawer_can_start_open_and_stays_there(env):
+    sc = Scenario(drawer_q0=0.2)
+    obs, info = env.reset(0, sc)
+    assert abs(info.drawer_q - 0.2) < 1e-9
+    np.testing.assert_allclose(info.handle_pos, info.handle_closed_pos + 0.2 * info.drawer_axis, atol=1e-9)
+    for _ in range(10):
+        obs, info = env.step(np.zeros(6), 0.0)
+    assert abs(info.drawer_q - 0.2) < 1e-3      # friction holds it
+    env.reset(0, Scenario())
 
 
 # ------------------------------------------------------------------ scripted opener

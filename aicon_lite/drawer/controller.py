@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import jax
 import jax.numpy as jnp
@@ -85,6 +85,7 @@ class Decision:
     norms: np.ndarray         #: Float[P] best group norm of every path
     values: dict              #: network values of the estimation tick (numpy)
     stop: str = ""            #: non-empty: the controller asks to stop (NaN, divergence)
+    extra: dict = field(default_factory=dict)  #: logged per tick: ``align_sum`` (see :func:`align_sum`)
 
 
 class AiconController:
@@ -152,8 +153,21 @@ class AiconController:
                             "non-finite gradient")
         self.action = {"a_ee": jnp.asarray(a), "a_hand": jnp.asarray([a_h], jnp.float32)}
         twist = a * np.asarray(N.EE_CAPS)
-        return Decision(twist, a_h * N.HAND_RATE, int(sel.path), int(sel.group),
-                        np.asarray(sel.norms).max(axis=1), vals_np)
+        norms = np.asarray(sel.norms).max(axis=1)
+        return Decision(twist, a_h * N.HAND_RATE, int(sel.path), int(sel.group), norms, vals_np,
+                        extra={"align_sum": align_sum(out.grads, out.total, norms)})
+
+
+def align_sum(grads: dict, total: dict, norms: np.ndarray) -> float:
+    """Cosine between the steepest path's gradient and the sum of all (enabled) paths'
+    gradients, over all action signals (in units of their caps). Near 1: summing changes
+    nothing here (one path dominates the sum); low or negative: the paths conflict, the
+    case in which the paper's sum ablation turns jerky (§III, "conflicting gradients")."""
+    g = np.concatenate([np.asarray(grads[k], float).reshape(len(norms), -1) for k in sorted(grads)], axis=1)
+    t = np.concatenate([np.asarray(total[k], float).ravel() for k in sorted(total)])
+    best = g[int(np.argmax(norms))]
+    den = float(np.linalg.norm(best) * np.linalg.norm(t))
+    return float(best @ t / den) if den > 0 else 1.0
 
 
 def _check(v: dict) -> str:

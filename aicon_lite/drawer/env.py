@@ -5,8 +5,9 @@ physics substeps of 2 ms):
 
 1. ``a_ee`` -- a 6-D twist of the tool centre point in world axes (linear
    m/s, angular rad/s), capped at 0.5 m/s and 1.5 rad/s -- advances a reference
-   pose; one damped-least-squares IK step (``kinematics.py``, lambda 0.01)
-   moves the joint targets towards it, clamped inside the joint limits.
+   pose; one damped-least-squares IK step (``kinematics.py``, lambda 0.01, more
+   near a singularity) moves the joint targets towards it, clamped inside the
+   joint limits.
    Joint position servos with velocity feed-forward track the targets,
    interpolated over the substeps, like the robot's own joint controller.
 2. ``a_hand`` -- the rate (1/s) of the gripper opening command, integrated and

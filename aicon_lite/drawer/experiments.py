@@ -4,13 +4,15 @@
 ``env.step``; it logs every tick (:mod:`.runlog`) and stops at the time limit, on a
 controller stop (NaN / divergence), or once the true opening has settled at the target
 (evaluation-side, see :mod:`.runlog`). ``evaluate`` runs controllers x conditions x
-trials over processes with a progress bar and writes per-trial JSON, ``summary.csv`` /
-``summary.md`` (success rate with 95 % Wilson intervals, time, path length, jerk) and
-the plots of figs. 5c/5d and 6.
+trials over processes with a progress bar and writes per-trial JSON, ``summary.md``
+(success rate with 95 % Wilson intervals, time, path length, jerk, and how often the
+summed gradient points away from the steepest) and the plots of figs. 5c/5d and 6.
 
 Conditions (:data:`CONDITIONS`): the world's scenario files ``data/drawer/*.json``
-(nominal = ``default``, ``uncertain``, ``light``, ``heavy``), plus ablation starts and
-tasks defined here (:func:`condition`).
+(nominal = ``default`` with the cabinet pose drawn per seed as in ``randomized``,
+``uncertain``, ``light``, ``heavy``), plus the fig. 6 starts and tasks defined here
+(:data:`ABLATION_CONDITIONS`, :func:`condition`; each also draws the cabinet pose per
+seed, so that its trials differ).
 """
 from __future__ import annotations
 
@@ -103,6 +105,7 @@ def run_episode(controller: str, scenario, seed: int = 0, *, video: str | None =
     reason = f"time limit {limit:.0f} s reached"
     t0 = time.perf_counter()
     motion = ([], [], [])  # every tick's t, EE position, EE command (for the metrics; the log may be thinned)
+    align = []             # every tick's cos(steepest, sum) (AICON controllers)
     try:
         for k in range(int(round(limit / env.dt))):
             d = ctrl.step(obs)
@@ -111,6 +114,8 @@ def run_episode(controller: str, scenario, seed: int = 0, *, video: str | None =
                 break
             for m, x in zip(motion, (obs.t, obs.ee_pos, d.a_ee)):
                 m.append(np.array(x, float))
+            if "align_sum" in (getattr(d, "extra", None) or {}):
+                align.append(d.extra["align_sum"])
             if k % log_every == 0:
                 v = d.values
                 rec = dict(t=obs.t, path=d.path, a_ee=d.a_ee, a_hand=d.a_hand, ee=np.concatenate([obs.ee_pos, obs.ee_quat]),
@@ -147,6 +152,9 @@ def run_episode(controller: str, scenario, seed: int = 0, *, video: str | None =
     log.reason = reason if log.success else f"failed: {reason} (true q = {info.drawer_q:.3f} m)"
     log.meta = {"wall_s": time.perf_counter() - t0, "dt": env.dt, "target": target,
                 "motion": motion_metrics(*motion)}
+    if align:
+        log.meta["gradients"] = {"align_sum_median": float(np.median(align)),
+                                 "align_sum_below_0.9": float(np.mean(np.asarray(align) < 0.9))}
     return log
 
 
@@ -223,15 +231,18 @@ def summary_table(rows) -> str:
     groups: dict = {}
     for r in rows:
         groups.setdefault((r["controller"], r["condition"]), []).append(r)
-    lines = ["| controller | condition | N | success | 95% CI (Wilson) | mean time s | path m | jerk rms |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = ["| controller | condition | N | success | 95% CI (Wilson) | mean time s | path m | jerk rms "
+             "| cos(steepest, sum) < 0.9 |", "|---|---|---|---|---|---|---|---|---|"]
     for (c, cond), rs in sorted(groups.items()):
         k = sum(r["success"] for r in rs)
         lo, hi = wilson(k, len(rs))
         t = np.mean([r["t_end"] for r in rs])
         pl = np.mean([r.get("path_length", np.nan) for r in rs])
         j = np.mean([r.get("jerk_rms", np.nan) for r in rs])
-        lines.append(f"| {c} | {cond} | {len(rs)} | {k / len(rs):.0%} | [{lo:.2f}, {hi:.2f}] | {t:.1f} | {pl:.2f} | {j:.2f} |")
+        al = [r["align_sum_below_0.9"] for r in rs if "align_sum_below_0.9" in r]
+        al = f"{np.mean(al):.1%} of ticks" if al else "-"
+        lines.append(f"| {c} | {cond} | {len(rs)} | {k / len(rs):.0%} | [{lo:.2f}, {hi:.2f}] | {t:.1f} | {pl:.2f} "
+                     f"| {j:.2f} | {al} |")
     fails = [r for r in rows if not r["success"]]
     if fails:
         lines.append("")

@@ -184,12 +184,10 @@ def _identity_calib() -> np.ndarray:
     return np.concatenate([np.eye(3).ravel(), np.zeros(3), np.eye(3).ravel()]).astype(np.float32)
 
 
-def p_visible_curve(angles, depth: float = 0.4, axis: str = "x", par=None, grad: bool = False,
-                    std: float = 0.0):
+def p_visible_curve(angles, depth: float = 0.4, axis: str = "x", par=None, grad: bool = False):
     """The network's ``p_visible`` for a handle at ``depth`` (m) and ``angles`` (rad) from the
-    optical axis, horizontally (``axis="x"``) or vertically (``"y"``), believed with position
-    std ``std`` (m, per axis). ``grad``: also ``d p_visible / d angle`` (what pulls the
-    camera back towards the handle)."""
+    optical axis, horizontally (``axis="x"``) or vertically (``"y"``). ``grad``: also
+    ``d p_visible / d angle`` (what pulls the camera back towards the handle)."""
     import jax
     import jax.numpy as jnp
 
@@ -198,12 +196,11 @@ def p_visible_curve(angles, depth: float = 0.4, axis: str = "x", par=None, grad:
     par = par or N.NetParams()
     calib = jnp.asarray(_identity_calib())
     x_ee = jnp.zeros(6)
-    S = jnp.eye(3) * std ** 2
 
     def pv(a):
         s, c = jnp.sin(a), jnp.cos(a)
         x = depth * (jnp.stack([s, 0.0, c]) if axis == "x" else jnp.stack([0.0, s, c]))
-        return N.f_p_visible(x, S, x_ee, calib, par)
+        return N.f_p_visible(x, x_ee, calib, par)
 
     a = jnp.asarray(np.asarray(angles, np.float32))
     p = np.asarray(jax.vmap(pv)(a))

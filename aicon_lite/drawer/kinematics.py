@@ -6,7 +6,8 @@ damped-least-squares (DLS) step [Wampler 1986; Nakamura & Hanafusa 1986]:
 
     qdot = J^T (J J^T + lambda^2 I)^-1 v  +  (I - J^+ J) k_null (q_rest - q)
 
-with lambda = 0.01 (project design notes, shared/DESIGN.md §3), a null-space pull towards the start
+with lambda = 0.01 (project design notes, shared/DESIGN.md §3), raised near singularities
+(singularity-robust damping, see :func:`dls_velocity`), a null-space pull towards the start
 posture, a joint-speed cap, and clamping so that the integrated target never
 leaves the joint limits (minus a margin).
 """

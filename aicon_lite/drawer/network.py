@@ -17,15 +17,16 @@ Quantities (per tick ``t``; ``prev`` = tick ``t-1``)::
                 x_hand    <- prev x_hand, a_hand, z_hand
                 x_drawer, Sigma_drawer <- prev both, a_ee, x_ee, w_cam, prev w_grasp,
                             z_cam, z_end, end_side, z_grip, z_block  (handle
-                            position: camera bearing update weighted by w_cam, and of the
-                            bar's visible end when the bar is cut by the image side; moves
+                            position: camera bearing update weighted by w_cam; a blob cut by
+                            the image side gives its centroid as a point on the bar's image
+                            line and the bearing of the bar's visible end; moves
                             with the EE by prev w_grasp; EE "measurement" by the grasp
                             evidence; a missed grasp / a blocked open hand truncate the
                             belief beyond the fingertips / behind the grasp point)
                 x_kin, Sigma_kin <- prev both, x_drawer, Sigma_drawer, w_grasp, prev w_grasp
                             (phi, theta, q, p): handle = p + q * axis(phi, theta); q, phi,
                             theta get process noise while grasped, p while not)
-    connections p_visible <- x_ee, prev x_drawer, prev Sigma_drawer  (handle angle vs field of view)
+    connections p_visible <- x_ee, prev x_drawer          (handle angle vs field of view)
                 w_cam     <- p_visible, prev w_grasp       regime (p_visible):
                             p_visible * (1 - p_grasped) as the camera weight
                 p_grasped <- x_ee, x_hand, x_drawer, Sigma_drawer, prev x_kin, z_grip
@@ -92,7 +93,7 @@ NEAR = 0.012               #: m, scale of "fingers around the bar" (closing help
 MISS_REACH = 0.020         #: m, a hand closed on nothing: the bar centre lies at least this far past
                            #: the TCP (finger boxes reach 9 mm past it, bar radius 11 mm; scene.py)
 PIX_STD = 2.0              #: px, assumed bearing noise (centroid + detector)
-VIS_SIGMAS = 1.5           #: handle std (rms per axis) added to the bar's extent in p_visible
+LINE_GATE = 0.08           #: m, a side-cut centroid is used while sqrt(trace Sigma_drawer) is below this
 END_GATE = 0.02            #: m, the visible end is used while sqrt(trace Sigma_drawer) is below this
 BAR_RADIUS = 0.011         #: m, radius of the handle bar (a capsule: its ends are half spheres)
 Q_DRAWER = 0.0005          #: m per tick, handle process noise (not grasped)
@@ -177,23 +178,16 @@ def f_x_hand(x, a, z, real):
     return pred + real * (z - pred)
 
 
-def f_p_visible(x_drawer_prev, Sigma_prev, x_ee, calib, par: NetParams):
-    """Is the whole handle in the field of view? The handle's angle vs the camera's
-    field of view (§V-A), for the bar *wherever the belief allows it to be*: its
-    angular extent is widened by VIS_SIGMAS position std (rms over the axes). A close
-    view of a poorly known handle is thus not counted on (the real bar may well be cut by
-    the image side there, and a cut blob is not measured); the robot first looks from
-    where the bar fits with that margin, and comes closer as the belief tightens."""
+def f_p_visible(x_drawer_prev, x_ee, calib, par: NetParams):
     v = to_cam(x_drawer_prev, x_ee, calib)
     z = jnp.maximum(v[2], 1e-3)
     ax, ay = jnp.arctan2(v[0], z), jnp.arctan2(v[1], z)
-    margin = VIS_SIGMAS * jnp.sqrt(jnp.trace(Sigma_prev) / 3.0 + 1e-10)
     # the whole bar must be in view (a truncated blob's centroid is biased and unused)
-    half_bar = jnp.arctan((BAR_HALF + margin) / z)
+    half_bar = jnp.arctan(BAR_HALF / z)
     front = _window(jax.nn.relu(0.06 - v[2]), 0.0, 0.03)
     # soft windows (0.08 rad): the gradient must still point back into view from far outside
     return front * _window(jnp.sqrt(ax * ax + 1e-8) + half_bar, 0.95 * par.half_fov_x, 0.08) * \
-        _window(jnp.sqrt(ay * ay + 1e-8) + jnp.arctan(margin / z), 0.9 * par.half_fov_y, 0.08)
+        _window(ay, 0.9 * par.half_fov_y, 0.08)
 
 
 def grasp_quality(x_ee, x_hand, x_drawer, Sigma, x_kin, calib, enclose=1.0):
@@ -351,8 +345,9 @@ def _drawer_update(x, P, a_ee, x_ee, w_cam, w_grasp_prev, z_cam, z_end, end_side
     # camera bearing of the bar centre (the blob's centroid, whole bar in view)
     b = _bearing_update(b, z_cam, lambda y: y, w_cam, x_ee, calib, real, par)
 
-    def visible_end(x, P):
-        # ... and of its visible end when the bar is cut by a side of the image (close
+    def side_cut(x, P):
+        # When the bar is cut by a side of the image (close range), the blob gives two
+        # measurements. (1) The bearing of its visible end when the bar is cut by a side of the image (close
         # range): the end (:func:`bar_end`) on the side the detector saw (image x = camera
         # x). The camera sits 6 cm to the side of the fingers, so this end's bearing keeps
         # changing with the viewpoint all the way in: parallax that the centroid (unusable
@@ -369,7 +364,7 @@ def _drawer_update(x, P, a_ee, x_ee, w_cam, w_grasp_prev, z_cam, z_end, end_side
         w_end = real * jnp.abs(end_side) * (1.0 - w_grasp_prev) * tight
         b = _bearing_update(Gaussian(x, P), z_end, lambda y: bar_end(y, s, bar, pc), w_end,
                             x_ee, calib, real, par)
-        # The cut blob's centroid is the centre of the *visible part* of the bar: a point on
+        # (2) The cut blob's centroid is the centre of the *visible part* of the bar: a point on
         # the bar's image line, biased along it (up to the half length), unbiased across it.
         # So it is a bearing known across the line only (noise BAR_HALF / depth along it),
         # usable however loose the belief: from a close, side-cut view it still tells the
@@ -377,10 +372,13 @@ def _drawer_update(x, P, a_ee, x_ee, w_cam, w_grasp_prev, z_cam, z_end, end_side
         depth = jnp.maximum(to_cam(b.mean, x_ee, calib)[2], 0.05)
         u = bearing(b.mean + 0.01 * bar, x_ee, calib) - bearing(b.mean - 0.01 * bar, x_ee, calib)
         u = u / jnp.sqrt(u @ u + 1e-12) * BAR_HALF / depth
-        w_line = real * jnp.abs(end_side) * (1.0 - w_grasp_prev)
+        # gate: not for the loose belief right after a release (Q_RELEASE), when the drawer
+        # may still be moving along the ray and a static target would lock onto a wrong depth
+        loose = jnp.trace(P) / LINE_GATE ** 2
+        w_line = real * jnp.abs(end_side) * (1.0 - w_grasp_prev) * jax.nn.sigmoid((1.0 - loose) / 0.1)
         return tuple(_bearing_update(b, z_cam, lambda y: y, w_line, x_ee, calib, real, par, along=u))
 
-    x, P = _in_estimation(real, visible_end, *b)
+    x, P = _in_estimation(real, side_cut, *b)
     return x, P + SIG_MIN * jnp.eye(3)
 
 
@@ -483,8 +481,7 @@ def declare(par: NetParams = NetParams()) -> Network:
     net.component("x_hand", lambda x, a, z, r: f_x_hand(x, a, z[0] * jnp.ones(1), r),
                   inputs=(prev("x_hand"), "a_hand", "z_hand", "real"), shape=(1,), doc="hand 0 closed .. 1 open")
     net.connection("p_visible", functools.partial(f_p_visible, par=par),
-                   inputs=(prev("x_drawer"), prev("Sigma_drawer"), "x_ee", "calib"), shape=(),
-                   doc="handle inside the field of view (with a margin for its uncertainty)")
+                   inputs=(prev("x_drawer"), "x_ee", "calib"), shape=(), doc="handle inside the field of view")
     net.connection("w_cam", f_w_cam, inputs=("p_visible", prev("w_grasp"), "w_det", "real"), shape=(),
                    regime=("p_visible",), doc="camera -> handle interconnection weight")
     drawer_inputs = (prev("x_drawer"), prev("Sigma_drawer"), "a_ee", "x_ee", "w_cam", prev("w_grasp"),

@@ -86,6 +86,7 @@ class RunLog:
         loop); a log without them falls back to its own (possibly thinned) ticks."""
         out = {"controller": self.controller, "scenario": self.scenario, "seed": self.seed,
                "success": self.success, "reason": self.reason, "t_end": self.t_end, "final_q": self.final_q}
+        out.update(self.meta.get("gradients", {}))
         if "motion" in self.meta:
             out.update(self.meta["motion"])
         elif self.ticks and "ee" in self.ticks[0]:
