@@ -347,11 +347,10 @@ def _drawer_update(x, P, a_ee, x_ee, w_cam, w_grasp_prev, z_cam, z_end, end_side
 
     def side_cut(x, P):
         # When the bar is cut by a side of the image (close range), the blob gives two
-        # measurements. (1) The bearing of its visible end when the bar is cut by a side of the image (close
-        # range): the end (:func:`bar_end`) on the side the detector saw (image x = camera
-        # x). The camera sits 6 cm to the side of the fingers, so this end's bearing keeps
-        # changing with the viewpoint all the way in: parallax that the centroid (unusable
-        # there) cannot give. The bar is taken horizontal and across the approach direction
+        # measurements. (1) The bearing of its visible end (:func:`bar_end`) on the side
+        # the detector saw (image x = camera x). The camera sits 6 cm to the side of the
+        # fingers, so this end's bearing keeps changing with the viewpoint all the way in:
+        # parallax that the centroid cannot give. The bar is taken horizontal and across the approach direction
         # (the hand approaches along the estimated axis, which is not re-estimated before
         # the grasp anyway). Association gate: the end is used only to refine a belief that
         # is already tight (sqrt trace below END_GATE); a loose one (e.g. right after a
