@@ -256,15 +256,23 @@ print(f"true handle {perp * 100:.1f} cm off the ray at depth {v @ ray_w:.2f} m; 
 # ## Close up: the bar cut by the image side
 #
 # Within ~20 cm the in-hand camera no longer sees the whole bar (14 cm): the blob is cut
-# by a side of the image and its centroid is biased, so the centroid bearing is not
-# used there (`w_det = 0`). The bar's *other* end is still in view, and it is a known
-# point of a known object: the detector reports the bearing of the blob's extreme pixel
-# on the uncut side (`det.end_ray`, `det.end_side`), and the handle estimator uses it as
-# a second measurement, `bearing(bar_end(x))`, in estimation ticks. Because the camera
-# sits 6 cm to the side of the fingers, that end's ray keeps turning as the hand moves
-# in: the parallax that corrects a depth error along the line of sight (a cabinet pushed
-# away from the robot, the light disturbance) right up to the grasp. It is used only
-# while the belief is already tight (association gate, `END_GATE`).
+# by a side of the image and its centroid is biased, so it is not used as the bar
+# centre's bearing there (`w_det = 0`). Two things in the cut blob are still
+# measurements, used in estimation ticks:
+#
+# * the centroid is the middle of the bar's *visible part*: a point on the bar's image
+#   line, off along it by up to the half length, exact across it. The estimator uses it
+#   as a bearing whose noise along that line is `BAR_HALF / depth`: it tells the bar's
+#   height, and (as the viewpoint changes) its depth, however loose the belief is, which
+#   is what lets the robot localise a handle it first sees from close by (the fig. 6
+#   starts). Not for the very loose belief right after a release (`LINE_GATE`).
+# * The bar's *other* end is in view, a known point of a known object: the detector
+#   reports the bearing of the blob's extreme pixel on the uncut side (`det.end_ray`,
+#   `det.end_side`), measured as `bearing(bar_end(x))`. Because the camera sits 6 cm to
+#   the side of the fingers, that end's ray keeps turning as the hand moves in: the
+#   parallax that corrects a depth error along the line of sight (a cabinet pushed away
+#   from the robot, the light disturbance) right up to the grasp. It is used only while
+#   the belief is already tight (association gate, `END_GATE`).
 
 # %%
 env = DrawerEnv(condition("nominal")[0], seed=0)
