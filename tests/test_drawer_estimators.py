@@ -64,19 +64,19 @@ def test_visible_end_update_is_the_map_estimate():
     P = (0.003 ** 2) * np.eye(3)
     m, S = _update(x_b, P, z_end=jnp.asarray(z, jnp.float32), end_side=-1.0,
                    z_cam=jnp.asarray(z_cut, jnp.float32))
-    # reference: MAP of N(x_b, P + process noise) x N(z; h_end(x), r^2 I) x N(z_cut; h(x), R_line)
+    # reference: MAP of N(x_b, P + process noise) x N(z; h_end(x), r^2 I) (a belief this
+    # tight leaves the cut centroid out: see the next test for that one)
     Pp = P + N.Q_DRAWER ** 2 * np.eye(3)
     r2 = (N.PIX_STD / N.NetParams().focal_px) ** 2
-    Pinv, Rl_inv = np.linalg.inv(Pp), np.linalg.inv(_line_cov_np(HANDLE, cam))
+    Pinv = np.linalg.inv(Pp)
 
     def neg_log_post(x):
         d = x - x_b
         nu = z - _end_bearing_np(x, cam)
-        nl = z_cut - _bearing_np(x, cam)
-        return 0.5 * d @ Pinv @ d + 0.5 * nu @ nu / r2 + 0.5 * nl @ Rl_inv @ nl
+        return 0.5 * d @ Pinv @ d + 0.5 * nu @ nu / r2
 
     ref = minimize(neg_log_post, x_b, method="BFGS", options={"gtol": 1e-10}).x
-    np.testing.assert_allclose(m, ref, atol=3e-4)
+    np.testing.assert_allclose(m, ref, atol=2e-4)
     assert np.trace(S) < np.trace(Pp)
     # the other end (wrong side) would move the belief elsewhere: the side matters
     m_wrong, _ = _update(x_b, P, z_end=jnp.asarray(z, jnp.float32), end_side=1.0,
@@ -84,11 +84,13 @@ def test_visible_end_update_is_the_map_estimate():
     assert np.linalg.norm(m_wrong - HANDLE) > np.linalg.norm(m - HANDLE) + 0.001
 
 
-def test_side_cut_centroid_fixes_the_height_not_the_position_along_the_bar():
+def test_side_cut_centroid_is_the_map_estimate_and_fixes_the_height():
     """A loose belief (std 3 cm, 2.5 cm too high, 3 cm off along the bar) and one close,
     side-cut view: the cut blob's centroid (here 4 cm from the bar centre, where the visible
-    part's middle happens to be) tells the bar's image line: the height error collapses,
-    while the belief along the bar is hardly drawn towards the blob (the line's noise)."""
+    part's middle happens to be) is a bearing known across the bar's image line. The update
+    is the MAP estimate of that likelihood (its weight: the gates' sigmoids, near 1 here);
+    the height error collapses, while the belief along the bar is hardly drawn towards the
+    blob. (The end bearing is not used for a belief this loose, see the gate test below.)"""
     cam = np.asarray(X_EE[:3]) + R0 @ CAM_IN_EE
     x_b = HANDLE + np.array([0.0, 0.03, 0.025])
     P = (0.03 ** 2) * np.eye(3)
@@ -97,7 +99,17 @@ def test_side_cut_centroid_fixes_the_height_not_the_position_along_the_bar():
                    z_cam=jnp.asarray(z_cut, jnp.float32))
     assert abs(m[2] - HANDLE[2]) < 0.004 and S[2, 2] < 0.1 * P[2, 2]      # height: measured
     assert abs((m - x_b) @ BAR) < 0.3 * 0.07                              # along the bar: barely
-    # (the end bearing is not used for a belief this loose, see the gate test below)
+    Pp = P + N.Q_DRAWER ** 2 * np.eye(3)
+    Pinv, Rl_inv = np.linalg.inv(Pp), np.linalg.inv(_line_cov_np(x_b, cam))
+
+    def neg_log_post(x):
+        nl = z_cut - _bearing_np(x, cam)
+        return 0.5 * (x - x_b) @ Pinv @ (x - x_b) + 0.5 * nl @ Rl_inv @ nl
+
+    ref = minimize(neg_log_post, x_b, method="BFGS", options={"gtol": 1e-10}).x
+    # a weight w scales the Kalman gain: the update goes the fraction w of the way to the MAP
+    w = 1.0 / (1.0 + np.exp(-(1.0 - np.trace(Pp) / N.LINE_GATE ** 2) / 0.1))   # the looseness gate
+    np.testing.assert_allclose(m, x_b + w * (ref - x_b), atol=5e-4)
 
 
 def test_side_cut_centroid_is_not_used_right_after_a_release():
@@ -121,16 +133,13 @@ def test_visible_end_triangulated_from_a_moving_camera_closes_the_depth_gap():
         views.append((cam, _end_bearing_np(HANDLE, cam), _bearing_np(HANDLE - 0.035 * BAR, cam)))
         x, P = _update(x, P, x_ee=x_ee, z_end=jnp.asarray(views[-1][1], jnp.float32), end_side=-1.0,
                        z_cam=jnp.asarray(views[-1][2], jnp.float32))
-    # reference: the batch MAP of the prior and all 25 views' end bearings and cut centroids
+    # reference: the batch MAP of the prior and all 25 end bearings (a static bar)
     r2 = (N.PIX_STD / N.NetParams().focal_px) ** 2
     P0inv = np.linalg.inv(P0)
-    lines = [np.linalg.inv(_line_cov_np(HANDLE, c)) for c, _, _ in views]
 
-    def neg_log_post(y):
-        return 0.5 * (y - x0) @ P0inv @ (y - x0) + sum(
-            0.5 * np.sum((z - _end_bearing_np(y, c)) ** 2) / r2
-            + 0.5 * (zl - _bearing_np(y, c)) @ L @ (zl - _bearing_np(y, c))
-            for (c, z, zl), L in zip(views, lines))
+    def neg_log_post(y):   # (a belief this tight leaves the cut centroids out)
+        return 0.5 * (y - x0) @ P0inv @ (y - x0) + sum(0.5 * np.sum((z - _end_bearing_np(y, c)) ** 2) / r2
+                                                        for c, z, _ in views)
 
     ref = minimize(neg_log_post, x0, method="BFGS", options={"gtol": 1e-9}).x
     err0 = np.linalg.norm(x0 - HANDLE)

@@ -93,7 +93,7 @@ NEAR = 0.012               #: m, scale of "fingers around the bar" (closing help
 MISS_REACH = 0.020         #: m, a hand closed on nothing: the bar centre lies at least this far past
                            #: the TCP (finger boxes reach 9 mm past it, bar radius 11 mm; scene.py)
 PIX_STD = 2.0              #: px, assumed bearing noise (centroid + detector)
-LINE_GATE = 0.06           #: m, a side-cut centroid is used while sqrt(trace Sigma_drawer) is below this
+LINE_GATE = 0.06           #: m, a side-cut centroid is used while sqrt(trace Sigma_drawer) is below this (and above END_GATE)
 END_GATE = 0.02            #: m, the visible end is used while sqrt(trace Sigma_drawer) is below this
 BAR_RADIUS = 0.011         #: m, radius of the handle bar (a capsule: its ends are half spheres)
 Q_DRAWER = 0.0005          #: m per tick, handle process noise (not grasped)
@@ -376,7 +376,8 @@ def _drawer_update(x, P, a_ee, x_ee, w_cam, w_grasp_prev, z_cam, z_end, end_side
         loose = jnp.trace(P) / LINE_GATE ** 2
         # and not once the belief is tight: then the end measures the bar better, and the
         # line's model (a straight image line, noise BAR_HALF / depth) is the cruder one
-        w_line = real * jnp.abs(end_side) * (1.0 - w_grasp_prev) * jax.nn.sigmoid((1.0 - loose) / 0.1) * (1.0 - tight)
+        w_line = real * jnp.abs(end_side) * (1.0 - w_grasp_prev) * jax.nn.sigmoid((1.0 - loose) / 0.1) \
+            * (1.0 - tight)
         return tuple(_bearing_update(b, z_cam, lambda y: y, w_line, x_ee, calib, real, par, along=u))
 
     x, P = _in_estimation(real, side_cut, *b)
