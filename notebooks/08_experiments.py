@@ -129,8 +129,11 @@ print(summary_table(rows))
 # | `start-left`, `start-right` | the arm's first joint turned by +0.6 / -0.45 rad: handle out of view to the side |
 # | `start-up` | the wrist tilted by 0.6 rad: the handle starts below the camera's view |
 # | `task-open10`, `task-open30` | the goal's target is 10 cm / 30 cm instead of 20 cm |
+# | `task-close` | the drawer starts open by 20 cm (the robot is told so); the goal is `q* = 0`: grasp and push it shut |
 #
-# In all three starts the prior is 4 cm off (std 3 cm): the handle must be seen before a grasp can work.
+# In all three starts the prior is 4 cm off (std 3 cm): the handle must be seen before a
+# grasp can work. Every condition draws the cabinet pose per seed over the nominal range,
+# so the trials of a cell differ (with one fixed pose, 20 trials would be one trial 20 times).
 
 # %%
 abl = trials("fig6", ABLATIONS, ABL_CONDS, ABL_TRIALS)
@@ -179,7 +182,7 @@ print(summary_table(abl))
 #         --conditions nominal uncertain light-disturbance heavy-disturbance \
 #         --trials 100 --seed 0 --log-every 25 --out data/drawer/eval/fig5
 #     python -m aicon_lite.drawer evaluate --controllers aicon aicon-sum aicon-reduced \
-#         --conditions start-left start-right start-up task-open10 task-open30 \
+#         --conditions start-left start-right start-up task-open10 task-open30 task-close \
 #         --trials 20 --seed 0 --log-every 25 --out data/drawer/eval/fig6
 #
 # A trial takes 1–6 s of CPU (a failing one runs to the 30 s time limit), so the first
