@@ -161,13 +161,17 @@ print(summary_table(abl))
 # Again, one trial per cell (fast mode) is a smoke test of the experiment, not a result.
 #
 # What our simulation shows at 20 trials per cell (`data/drawer/eval/fig6/summary.md`,
-# loaded above in full mode): `reduced` fails `start-left` (0/20 against 20/20): with
-# `w_cam` passive nothing turns the camera back to the handle. All three fail
-# `start-right` (0/20): there the robot goes for the wrong prior without looking, a
-# failure of the full system too. Elsewhere all three succeed, and the sum is *not*
-# jerkier (jerk rms 35–45 m/s³ for all; only on `start-right` the sum wanders with
-# 114 m/s³): unlike the paper's fig. 6, our paths rarely conflict enough for summing to
-# hurt. These are honest negative results, not tuned away.
+# loaded above in full mode; every cell draws the cabinet pose per seed): the full
+# system succeeds in 65 % / 95 % / 80 % of the three starts and in all trials of the three
+# tasks; `sum` 85 / 80 / 70 % and `reduced` 80 / 65 / 85 % on the starts, 95–100 % on the
+# tasks. At n = 20 these differences lie inside the Wilson intervals, and the sum is not
+# jerkier (jerk rms 33–50 m/s³ for all three). The last column of the table says why
+# summing does not hurt as the paper's fig. 6 suggests: the paths *do* conflict (the
+# steepest and the summed gradient are more than 26° apart in 11–42 % of the ticks), but
+# with the speed cap the summed direction still leads to the same sub-goals. With
+# `w_cam` passive the side-cut measurements (notebook 06) still localise a handle first
+# seen from close by, so losing the visibility behaviour costs little here. These are
+# honest negative results, not tuned away.
 #
 # ## Full-size results
 #
