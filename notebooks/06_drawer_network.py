@@ -232,7 +232,7 @@ for s in (0.0, 0.01, 0.05):
 sc, _ = condition("uncertain")
 env = DrawerEnv(sc, seed=0)
 obs, info = env.reset(0, sc)
-mean, cov, _, _ = prior_belief(sc, info)
+mean, cov, *_ = prior_belief(sc, info)
 fig = E.draw_camera_view(obs, info, prior=(mean, cov))
 plt.show()
 env.close()
