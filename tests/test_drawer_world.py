@@ -151,14 +151,18 @@ def test_joint_limits_never_violated(env):
     pushes = [[0, 0, 0, -1.5, 0, 0], [0, 0, 0, 1.5, 0, 0], [0, 0, 0, 0, -1.5, 0],
               [0, 0, 0, 0, 1.5, 0], [0, 0, 0.5, 0, 0, 0], [0, 0, 0.5, 0, 0, 0], [0.5, 0, 0, 0, 0, 0]]
     closest = np.inf
+    touched = False
     for a in pushes:
         for _ in range(40):
             obs, info = env.step(a, 0.0)
             # the joint targets the controller sends never leave the limits (minus a margin)
             assert np.all(env._q_des >= lo + 0.029) and np.all(env._q_des <= hi - 0.029)
             # the joints themselves stay inside; pressed against their stop by a contact
-            # (here: link 6 on the cabinet) MuJoCo's soft stop may yield by ~1.5 mrad
-            tol = 2e-3 if info.contacts else 0.0
+            # (here: link 6 on the cabinet) MuJoCo's soft stop may yield by ~1.5 mrad, also
+            # in the tick after (the arm bounces off: no contact at the tick's end, the joint
+            # still on its stop)
+            tol = 2e-3 if (info.contacts or touched) else 0.0
+            touched = bool(info.contacts)
             assert np.all(info.joint_pos >= lo - tol) and np.all(info.joint_pos <= hi + tol), info.joint_pos
             assert np.all(np.isfinite(obs.ee_pos))
             closest = min(closest, float(np.min(np.minimum(hi - info.joint_pos, info.joint_pos - lo))))
