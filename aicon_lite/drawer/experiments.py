@@ -33,14 +33,13 @@ def condition(name: str):
     """A named condition -> (Scenario, task target q). Unknown names are loaded as scenario files."""
     from .scenario import DEFAULT_Q0, load_scenario
 
-    base = {"nominal": "default", "uncertain": "uncertain", "light-disturbance": "light",
-            "heavy-disturbance": "heavy"}
+    files = {"uncertain": "uncertain", "light-disturbance": "light", "heavy-disturbance": "heavy"}
+    if name in files:
+        return load_scenario(files[name]), TARGET
     # the nominal range of cabinet poses, drawn per seed: nominal and every fig. 6 variant
     nominal = load_scenario("default").replace(randomize=load_scenario("randomized").randomize)
     if name == "nominal":
         return nominal.replace(name="nominal"), TARGET
-    if name in base:
-        return load_scenario(base[name]), TARGET
     if name.startswith("start-"):  # ablation start configurations (fig. 6): the handle starts
         # out of view and the prior is off by ~4 cm (std 3 cm): the robot must first bring the
         # handle into view and localise it (behaviours a, b) before a grasp can work

@@ -93,7 +93,8 @@ NEAR = 0.012               #: m, scale of "fingers around the bar" (closing help
 MISS_REACH = 0.020         #: m, a hand closed on nothing: the bar centre lies at least this far past
                            #: the TCP (finger boxes reach 9 mm past it, bar radius 11 mm; scene.py)
 PIX_STD = 2.0              #: px, assumed bearing noise (centroid + detector)
-LINE_GATE = 0.06           #: m, a side-cut centroid is used while sqrt(trace Sigma_drawer) is below this (and above END_GATE)
+LINE_GATE = 0.06           #: m, a side-cut centroid is used while sqrt(trace Sigma_drawer) is below
+                           #: this (and above END_GATE)
 END_GATE = 0.02            #: m, the visible end is used while sqrt(trace Sigma_drawer) is below this
 BAR_RADIUS = 0.011         #: m, radius of the handle bar (a capsule: its ends are half spheres)
 Q_DRAWER = 0.0005          #: m per tick, handle process noise (not grasped)
@@ -301,7 +302,7 @@ def _in_estimation(real, f, *operands):
     """``f(*operands)`` in estimation ticks (``real = 1``); the operands unchanged in decisions.
 
     For the updates whose weights all carry the factor ``real`` (the negative grasp and
-    contact evidence, the grasp evidence, the NIS inflation, the visible end): in
+    contact evidence, the grasp evidence, the NIS inflation, the side-cut measurements): in
     decisions they are the identity anyway, so the path gradients are the same; skipping
     them there saves their cost in ``decide``.
     """
@@ -350,17 +351,18 @@ def _drawer_update(x, P, a_ee, x_ee, w_cam, w_grasp_prev, z_cam, z_end, end_side
         # measurements. (1) The bearing of its visible end (:func:`bar_end`) on the side
         # the detector saw (image x = camera x). The camera sits 6 cm to the side of the
         # fingers, so this end's bearing keeps changing with the viewpoint all the way in:
-        # parallax that the centroid cannot give. The bar is taken horizontal and across the approach direction
-        # (the hand approaches along the estimated axis, which is not re-estimated before
-        # the grasp anyway). Association gate: the end is used only to refine a belief that
+        # parallax that the centroid cannot give. The bar is taken horizontal and across the
+        # approach direction (the hand approaches along the estimated axis, which is not
+        # re-estimated before the grasp anyway). Association gate: the end is used only to refine a belief that
         # is already tight (sqrt trace below END_GATE); a loose one (e.g. right after a
         # release, the drawer maybe still moving) is first re-localised from the whole bar.
         bar = jnp.cross(R[:, 2], jnp.array([0.0, 0.0, 1.0]))
         bar = bar / jnp.sqrt(bar @ bar + 1e-12)
         pc, Rc = camera_pose(x_ee, calib)
         s = end_side * jnp.sign(Rc[:, 0] @ bar)
+        cut = real * jnp.abs(end_side) * (1.0 - w_grasp_prev)  # a side-cut blob, hand not holding it
         tight = jax.nn.sigmoid((END_GATE ** 2 - jnp.trace(P)) / (0.1 * END_GATE ** 2))
-        w_end = real * jnp.abs(end_side) * (1.0 - w_grasp_prev) * tight
+        w_end = cut * tight
         b = _bearing_update(Gaussian(x, P), z_end, lambda y: bar_end(y, s, bar, pc), w_end,
                             x_ee, calib, real, par)
         # (2) The cut blob's centroid is the centre of the *visible part* of the bar: a point on
@@ -376,8 +378,7 @@ def _drawer_update(x, P, a_ee, x_ee, w_cam, w_grasp_prev, z_cam, z_end, end_side
         loose = jnp.trace(P) / LINE_GATE ** 2
         # and not once the belief is tight: then the end measures the bar better, and the
         # line's model (a straight image line, noise BAR_HALF / depth) is the cruder one
-        w_line = real * jnp.abs(end_side) * (1.0 - w_grasp_prev) * jax.nn.sigmoid((1.0 - loose) / 0.1) \
-            * (1.0 - tight)
+        w_line = cut * jax.nn.sigmoid((1.0 - loose) / 0.1) * (1.0 - tight)
         return tuple(_bearing_update(b, z_cam, lambda y: y, w_line, x_ee, calib, real, par, along=u))
 
     x, P = _in_estimation(real, side_cut, *b)
