@@ -51,6 +51,27 @@ def test_fast_path_gradients_equal_core_gated_gradients():
     np.testing.assert_allclose(np.asarray(fast.total["a_ee"]), np.asarray(tot["a_ee"]), rtol=2e-3, atol=1e-12)
 
 
+def test_fused_step_equals_tick_then_decide():
+    """The controller's one-call step = the core's estimation tick, then the decision at the
+    new state from rest with the next key split (the same numbers up to XLA's rounding)."""
+    ctrl, obs = _state_after(40, "uncertain")
+    c, fd = decider()
+    sensed = N.sensed_from_obs(obs, ctrl.R0, ctrl.calib, real=1.0, f_rest=ctrl.f_rest)
+    key = jax.random.PRNGKey(7)
+    st, vals, out, key2 = fd.step(ctrl.state, ctrl.action, sensed, ctrl.zero, enabled=ctrl.enabled, mode=1, key=key)
+    st_ref, vals_ref = c.tick(ctrl.state, ctrl.action, sensed)
+    nxt, sub = jax.random.split(key)
+    ref = fd.decide(st_ref, ctrl.zero, dict(sensed, real=np.float32(0)), enabled=ctrl.enabled, mode=1, key=sub)
+    for k in st_ref:
+        np.testing.assert_allclose(np.asarray(st[k]), np.asarray(st_ref[k]), rtol=1e-5, atol=1e-9)
+    np.testing.assert_allclose(np.asarray(vals["p_grasped"]), np.asarray(vals_ref["p_grasped"]), rtol=1e-5)
+    for k in ref.grads:
+        a = np.asarray(ref.grads[k])
+        np.testing.assert_allclose(np.asarray(out.grads[k]), a, rtol=1e-4, atol=1e-7 * np.abs(a).max())
+    assert int(out.selection.path) == int(ref.selection.path)
+    assert np.array_equal(np.asarray(key2), np.asarray(nxt))
+
+
 def test_nominal_opens_drawer_from_observations(nominal_log):
     log = nominal_log
     assert log.success, log.reason

@@ -128,15 +128,14 @@ class AiconController:
 
     def step(self, obs) -> Decision:
         sensed = N.sensed_from_obs(obs, self.R0, self.calib, real=1.0, target=self.target, f_rest=self.f_rest)
-        self.state, vals = self.c.tick(self.state, self.action, sensed)
-        vals_np = {k: np.asarray(v) for k, v in vals.items() if k not in ("calib",)}
+        # estimate, then decide from rest (eq. 3 is applied from a = 0 each tick, so that is
+        # the linearisation point): one compiled call
+        self.state, vals, out, self.key = self.fd.step(self.state, self.action, sensed, self.zero,
+                                                       enabled=self.enabled, mode=self.mode, key=self.key)
+        vals_np = jax.device_get({k: v for k, v in vals.items() if k != "calib"})
         stop = _check(vals_np)
         if stop:
             return Decision(np.zeros(6), 0.0, -1, -1, np.zeros(len(self.c.paths)), vals_np, stop)
-        sensed["real"] = np.float32(0.0)
-        self.key, sub = jax.random.split(self.key)
-        # gradients at rest: eq. 3 is applied from a = 0 each tick, so that is the linearisation point
-        out = self.fd.decide(self.state, self.zero, sensed, enabled=self.enabled, mode=self.mode, key=sub)
         sel = out.selection
         grad = out.total if self.mode == MODES["sum"] else sel.direction
         g_ee = np.asarray(grad["a_ee"], float)

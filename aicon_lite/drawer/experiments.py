@@ -329,16 +329,15 @@ def bench_aicon(ticks: int = 200, seed: int = 0) -> dict:
         t_ctrl += t1 - t0
         t_world += t2 - t1
         obs_list.append(obs)
-    # the network alone: tick + decide on the recorded observations, blocking on the result
+    # the network alone: estimation tick + decision (one compiled call) on the recorded observations,
+    # blocking on the result
     # (5 repeats, the median: a shared 2-core machine makes single means jump by 20 %)
     sensed = [N.sensed_from_obs(o, ctrl.R0, ctrl.calib, f_rest=ctrl.f_rest) for o in obs_list]
     reps = []
     for _ in range(5):
         t0 = time.perf_counter()
         for s in sensed:
-            st, _ = ctrl.c.tick(ctrl.state, ctrl.action, s)
-            s = dict(s, real=np.float32(0))
-            out = ctrl.fd.decide(st, ctrl.zero, s, enabled=ctrl.enabled)
+            _, _, out, _ = ctrl.fd.step(ctrl.state, ctrl.action, s, ctrl.zero, enabled=ctrl.enabled, key=ctrl.key)
             jax.block_until_ready(out.selection.path)
         reps.append(time.perf_counter() - t0)
     env.close()

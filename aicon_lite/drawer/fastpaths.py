@@ -64,6 +64,7 @@ class FastDecider:
                 g["suf"].append(suf)
             g["paths"].append((i, g["suf"].index(suf), g["pre"].index(pre)))
         self._jit = jax.jit(self._impl)
+        self._step_jit = jax.jit(self._step_impl)
 
     def _forward(self, action, state, sensed):
         c = self.c
@@ -139,3 +140,19 @@ class FastDecider:
     def decide(self, state, action, sensed, *, enabled, mode=0, key=None):
         key = jax.random.PRNGKey(0) if key is None else key
         return self._jit(state, action, sensed, jnp.asarray(enabled), jnp.asarray(mode, jnp.int32), key)
+
+    def _step_impl(self, state, action, sensed, zero, enabled, mode, key):
+        state, values = self.c.tick(state, action, sensed)
+        key, sub = jax.random.split(key)
+        # the decision sees predicted measurements (``real = 0``) at the new state, from rest
+        out = self._impl(state, zero, dict(sensed, real=jnp.zeros((), jnp.float32)), enabled, mode, sub)
+        return state, values, out, key
+
+    def step(self, state, action, sensed, zero, *, enabled, mode=0, key):
+        """One control tick in one compiled call: the estimation tick with the executed
+        ``action`` and the world's measurements (``sensed['real'] = 1``), then :meth:`decide`
+        at the new state from the actions ``zero``, with the next of ``key``'s splits.
+        Returns ``(state, values of the estimation tick, decision, next key)``. Same numbers
+        as ``Compiled.tick`` then :meth:`decide`, up to rounding (XLA fuses the two), in one
+        dispatch instead of two and with no host round trip in between."""
+        return self._step_jit(state, action, sensed, zero, jnp.asarray(enabled), jnp.asarray(mode, jnp.int32), key)
