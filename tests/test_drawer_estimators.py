@@ -256,3 +256,31 @@ def test_blocked_open_hand_moves_the_handle_belief_back():
     far = x_ee.at[2].add(-0.10)  # contact 10 cm short of the believed bar: something else
     np.testing.assert_allclose(_update(x0, P0, x_ee=far, calib=calib, z_block=1.0)[0],
                                _update(x0, P0, x_ee=far, calib=calib, z_block=0.0)[0], atol=1e-3)
+
+
+def test_loose_handle_belief_does_not_lock_the_opening_after_a_release():
+    """After a release q is uncertain (Q_RELEASE). The handle belief keeps its stale mean
+    until the camera finds the handle again; fed to the kinematics every tick it would use
+    up q's uncertainty on the stale opening, and the re-localised handle (the drawer was
+    pushed in by 8 cm) would move p instead of q. Gated (KIN_GATE), q takes the offset.
+    ``real = 0`` runs the same update ungated (no other noise differs here) as the control."""
+    k0 = jnp.asarray([np.pi, 0.0, 0.10, 0.7, 0.0, 0.7], jnp.float32)   # axis -x: handle at x = 0.6
+    P0 = jnp.asarray(np.diag([1e-3, 1e-3, N.Q_RELEASE ** 2, 1e-4, 1e-4, 1e-4]), jnp.float32)
+    stale, loose = jnp.asarray([0.6, 0.0, 0.7], jnp.float32), jnp.asarray(0.05 ** 2 * np.eye(3), jnp.float32)
+    found, tight = jnp.asarray([0.68, 0.0, 0.7], jnp.float32), jnp.asarray(0.003 ** 2 * np.eye(3), jnp.float32)
+
+    def run(real):
+        k, P = k0, P0
+        for _ in range(25):
+            k, P = N._kin_update(k, P, jnp.zeros(6), stale, loose, 0.0, 0.0, real)
+        q_var = float(P[2, 2])
+        for _ in range(25):
+            k, P = N._kin_update(k, P, jnp.zeros(6), found, tight, 0.0, 0.0, real)
+        return q_var, np.asarray(k, float)
+
+    q_var, k = run(1.0)
+    assert q_var > 0.9 * N.Q_RELEASE ** 2
+    assert abs(k[2] - 0.02) < 0.005 and abs(k[3] - 0.7) < 0.005
+    q_var_ungated, k_ungated = run(0.0)
+    assert q_var_ungated < 0.1 * N.Q_RELEASE ** 2
+    assert k_ungated[2] > 0.02 + 0.01    # part of the stale opening survives in q; p took the rest

@@ -95,6 +95,7 @@ MISS_REACH = 0.020         #: m, a hand closed on nothing: the bar centre lies a
 PIX_STD = 2.0              #: px, assumed bearing noise (centroid + detector)
 LINE_GATE = 0.06           #: m, a side-cut centroid is used while sqrt(trace Sigma_drawer) is below
                            #: this (and above END_GATE)
+KIN_GATE = 0.03            #: m, x_drawer updates the kinematics while sqrt(trace Sigma_drawer) is below this
 END_GATE = 0.02            #: m, the visible end is used while sqrt(trace Sigma_drawer) is below this
 BAR_RADIUS = 0.011         #: m, radius of the handle bar (a capsule: its ends are half spheres)
 Q_DRAWER = 0.0005          #: m per tick, handle process noise (not grasped)
@@ -402,7 +403,15 @@ def _kin_update(k, P, a_ee, x_drawer, Sigma_drawer, w_grasp_prev, z_grip, real):
     def h(s):
         return s[3:6] + s[2] * axis_of(s[0], s[1])
 
-    b = ekf_update(Gaussian(k, P), x_drawer, h, Sigma_drawer + R_KIN ** 2 * jnp.eye(3))
+    # x_drawer as a kinematic measurement, in estimation ticks only once the handle belief is
+    # tight (sqrt trace below KIN_GATE). Right after a release the handle belief keeps its
+    # stale mean until the camera finds the handle again; fed in every tick (25 Hz) as if
+    # independent, it would collapse q's release noise onto the stale opening, and the
+    # re-localised handle would then move p instead of q (a heavy disturbance ending short
+    # of the target). Decisions (real = 0) keep the full update: the gate has no gradient.
+    # A ramp, not a sigmoid: exactly 1 for a tight belief (trace below 0.9 KIN_GATE^2), 0 above 1.1.
+    tight = jax.lax.stop_gradient(jnp.clip(0.5 + (1.0 - jnp.trace(Sigma_drawer) / KIN_GATE ** 2) / 0.2, 0.0, 1.0))
+    b = ekf_update(Gaussian(k, P), x_drawer, h, Sigma_drawer + R_KIN ** 2 * jnp.eye(3), 1.0 - real * (1.0 - tight))
     # the joint limit: a drawer is never further in than closed (q >= 0). A violating
     # estimate is projected onto q = 0 along the covariance (the gain-weighted projection of
     # constrained Kalman filtering), which moves p through its correlation with q: a handle
@@ -501,7 +510,8 @@ def declare(par: NetParams = NetParams()) -> Network:
     net.connection("p_grasped",
                    lambda xe, xh, xd, S, k, zg, zh, c, r: f_p_grasped(xe, xh[0], xd, S, k, zg, zh[0], c, r),
                    inputs=("x_ee", "x_hand", "x_drawer", "Sigma_drawer", prev("x_kin"), "z_grip", "z_hand",
-                           "calib", "real"), shape=(), doc="likelihood of holding the handle")
+                           "calib", "real"), shape=(), regime=("Sigma_drawer",),
+                   doc="likelihood of holding the handle")
     net.connection("w_grasp", f_w_grasp, inputs=("p_grasped",), shape=(), regime=("p_grasped",),
                    doc="EE -> handle / kinematics interconnection weight")
     kin_inputs = (prev("x_kin"), prev("Sigma_kin"), "a_ee", "x_drawer", "Sigma_drawer", prev("w_grasp"),
@@ -515,7 +525,7 @@ def declare(par: NetParams = NetParams()) -> Network:
 
 
 #: "reduced" ablation: these interconnections are made passive (their regime inputs frozen).
-REDUCED = ("w_cam",)
+REDUCED = ("w_cam", "p_grasped")
 
 
 @functools.lru_cache(maxsize=4)
