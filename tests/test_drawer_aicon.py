@@ -241,3 +241,25 @@ def test_wilson_interval_contains_the_rate_and_matches_the_formula():
             lo, hi = wilson(k, n)
             assert 0.0 <= lo <= k / n <= hi <= 1.0
     np.testing.assert_allclose(wilson(8, 10), (0.4902, 0.9433), atol=5e-4)
+
+
+def test_step_scale_halves_on_a_reversal_of_the_same_path_only():
+    """Eq. 3's per-part gain: a reversal within one path halves that part's step (the
+    others keep theirs), agreement grows it back to the cap, a new path starts at full step."""
+    from aicon_lite.drawer.controller import STEP_DOWN, STEP_MIN, STEP_UP, step_scale
+
+    up = np.array([0, 0, 1.0, 0.1, 0, 0, -1.0])
+    down = np.array([0, 0, -1.0, 0.1, 0, 0, -1.0])      # linear part reverses; angular, hand agree
+    state = (3, up, np.ones(3))
+    a, state = step_scale(down, 3, *state)
+    np.testing.assert_allclose(a, down * np.array([STEP_DOWN] * 3 + [1.0] * 4))
+    a, state = step_scale(up, 3, *state)
+    assert state[2][0] == STEP_DOWN ** 2
+    a, state = step_scale(up, 3, *state)                 # agreement: grows by STEP_UP
+    assert state[2][0] == pytest.approx(STEP_DOWN ** 2 * STEP_UP)
+    for _ in range(40):                                  # a long dither is bounded below
+        a, state = step_scale(-state[1], 3, *state)
+    assert state[2][0] == STEP_MIN and np.linalg.norm(a[:3]) == pytest.approx(STEP_MIN)
+    a, state = step_scale(down, 5, *state)               # another path wins: full step
+    np.testing.assert_allclose(a, down)
+    assert np.all(state[2] == 1.0) and state[0] == 5

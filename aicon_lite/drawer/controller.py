@@ -13,6 +13,9 @@ Each control tick (25 Hz):
    gain is large, so in practice the EE moves at the cap along the steepest gradient and
    slows only where the gradient vanishes (the authors' code always moves at constant
    speed; ours is eq. 3 with a cap, see :func:`aicon_lite.core.select.descend`).
+   The step of each action part (linear, angular, hand) is then scaled by
+   :func:`step_scale`: halved when the same path reverses its direction (an overshoot of
+   that path's optimum at the cap), grown back when it agrees.
 
 The prior belief comes from the scenario's :class:`~aicon_lite.drawer.scenario.Prior`,
 which *defines* the prior as the true closed handle position / axis plus stated offsets;
@@ -125,6 +128,7 @@ class AiconController:
         self.action = {"a_ee": jnp.zeros(6), "a_hand": jnp.zeros(1)}
         self.zero = dict(self.action)
         self.key = jax.random.PRNGKey(self.seed)
+        self.steps = (-1, np.zeros(7), np.ones(3))  # last path, its descent direction, step scales
 
     def step(self, obs) -> Decision:
         sensed = N.sensed_from_obs(obs, self.R0, self.calib, real=1.0, target=self.target, f_rest=self.f_rest)
@@ -146,7 +150,10 @@ class AiconController:
         xh = float(vals_np["x_hand"][0])
         if (xh >= 1.0 and a_h > 0) or (xh <= 0.0 and a_h < 0):
             a_h = 0.0
-        a = np.concatenate([a_lin, a_ang]).astype(np.float32)
+        # the sum ablation descends one function (the total goal): no path switches there
+        path = -1 if self.mode == MODES["sum"] else int(sel.path)
+        a7, self.steps = step_scale(np.concatenate([a_lin, a_ang, [a_h]]), path, *self.steps)
+        a, a_h = a7[:6].astype(np.float32), float(a7[6])
         if not np.all(np.isfinite(a)) or not math.isfinite(a_h):
             return Decision(np.zeros(6), 0.0, -1, -1, np.zeros(len(self.c.paths)), vals_np,
                             "non-finite gradient")
@@ -155,6 +162,38 @@ class AiconController:
         norms = np.asarray(sel.norms).max(axis=1)
         return Decision(twist, a_h * N.HAND_RATE, int(sel.path), int(sel.group), norms, vals_np,
                         extra={"align_sum": align_sum(out.grads, out.total, norms)})
+
+
+STEP_DOWN, STEP_UP, STEP_MIN = 0.5, 1.2, 1.0 / 32  #: step-scale factors on a reversal / agreement, and the floor
+_PARTS = (slice(0, 3), slice(3, 6), slice(6, 7))
+
+
+def step_scale(a: np.ndarray, path: int, prev_path: int, prev: np.ndarray, scale: np.ndarray
+               ) -> tuple[np.ndarray, tuple]:
+    """Eq. 3's gain, adapted per action part (linear, angular, hand) by sign agreement.
+
+    At the speed cap a descent step cannot land closer to an optimum than one step
+    (2.4 mm, 6 mrad per tick): the EE then dithers around the grasp pose, and the gradient
+    of that dither (the grasp kernel is ~1 cm wide) can beat the hand's every tick, so the
+    hand never closes. A part whose direction reverses from one tick to the next halves its
+    step; agreeing directions grow it back by 1.2 up to the cap (the rule of Rprop,
+    Riedmiller & Braun 1993, on whole parts). Returns the scaled action and the new
+    ``(path, direction, scale)``. Only a reversal *within* one path is an overshoot; another
+    path winning is another subgoal, and starts at the full step.
+    """
+    if path != prev_path:
+        return a.copy(), (path, a.copy(), np.ones(3))
+    scale = scale.copy()
+    for k, sl in enumerate(_PARTS):
+        d = float(a[sl] @ prev[sl])
+        if d < 0.0:
+            scale[k] = max(STEP_MIN, scale[k] * STEP_DOWN)
+        elif d > 0.0:
+            scale[k] = min(1.0, scale[k] * STEP_UP)
+    out = a.copy()
+    for k, sl in enumerate(_PARTS):
+        out[sl] = a[sl] * scale[k]
+    return out, (path, a.copy(), scale)
 
 
 def align_sum(grads: dict, total: dict, norms: np.ndarray) -> float:
