@@ -156,8 +156,8 @@ for a in (0.0, 0.3, 0.6, 1.0, 1.5):
 # the handle only if it is seen *and* not already held (while held, the EE pose is the
 # better measurement). In estimation ticks the detector's own flag replaces
 # `p_visible`. That product is the **active interconnection** between the camera and
-# the handle estimator: its regime input `p_visible` is what the `reduced` ablation
-# freezes (`N.REDUCED = ('w_cam',)`).
+# the handle estimator: its regime input `p_visible` is one of the two that the
+# `reduced` ablation freezes (`N.REDUCED`; the other, `Σ_drawer`, follows).
 
 # %% [markdown]
 # ## `p_grasped`: how good a grasp would the EE have here?
@@ -217,6 +217,13 @@ for s in (0.0, 0.01, 0.05):
 # `p_grasped` then sets `w_grasp = p (0.1 + 0.9 p)`: the gain with which EE motion moves
 # the handle and the joint (the **pull** path) and with which the EE pose measures the
 # handle. That is the second active interconnection.
+#
+# Lesson 2 makes `Σ_drawer` a regime input of `p_grasped`: the belief's uncertainty
+# switches how much a grasp attempt is worth now. It is one of the joint estimator's too
+# (how much the handle belief informs `x_kin`, and through `Σ_kin` the goal's variance
+# term). The `reduced` ablation freezes `Σ_drawer` in these readers together with
+# `p_visible` in `w_cam`; what remains are the approach, grasp and pull paths, with no
+# behaviour that changes the viewpoint for information.
 
 # %% [markdown]
 # ## What the camera gives: one bearing, no depth

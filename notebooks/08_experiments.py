@@ -120,9 +120,12 @@ print(summary_table(rows))
 # ## Fig. 6: ablations on other starts and tasks
 #
 # `aicon-sum` descends the **sum** of all path gradients instead of the steepest;
-# `aicon-reduced` makes the camera interconnection `w_cam` **passive** (its regime
-# input `p_visible` is frozen, so every path through `p_visible` disappears: no
-# visibility behaviour). The conditions are defined in `experiments.condition`:
+# `aicon-reduced` makes the viewpoint interconnections **passive**: `w_cam` (its regime
+# input `p_visible`) and the readers of the handle's uncertainty `Σ_drawer` (`p_grasped`,
+# `x_kin`, `Σ_kin`). Every path through these regime inputs disappears, 106 of 152: no
+# visibility behaviour (b) and no view change for information (a); approach, grasp and
+# pull remain. The conditions are defined in
+# `experiments.condition`:
 #
 # | condition | start / task |
 # |---|---|

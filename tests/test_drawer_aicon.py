@@ -263,3 +263,24 @@ def test_step_scale_halves_on_a_reversal_of_the_same_path_only():
     a, state = step_scale(down, 5, *state)               # another path wins: full step
     np.testing.assert_allclose(a, down)
     assert np.all(state[2] == 1.0) and state[0] == 5
+
+
+def test_reduced_ablation_drops_exactly_the_viewpoint_paths():
+    """``aicon-reduced`` freezes p_visible in w_cam and Sigma_drawer where p_grasped and the
+    joint estimator read it: a path is disabled iff it uses one of those edges; approach,
+    grasp (hand) and pull paths stay."""
+    c, _ = decider()
+    en = c.enabled(N.REDUCED)
+    frozen = {("p_visible", "w_cam"), ("Sigma_drawer", "p_grasped"), ("Sigma_drawer", "x_kin"),
+              ("Sigma_drawer", "Sigma_kin")}
+    kept = []
+    for label, e in zip(c.path_labels(), en):
+        nodes = label.replace(" ⇒ ", " → ").split(" → ")
+        assert bool(e) == frozen.isdisjoint(zip(nodes[:-1], nodes[1:])), label
+        if e:
+            kept.append(label)
+    for path in ("a_ee → x_ee → p_grasped → w_grasp ⇒ x_kin → g",        # approach
+                 "a_hand → x_hand → p_grasped → w_grasp ⇒ x_kin → g",    # grasp
+                 "a_ee → x_drawer ⇒ x_drawer → x_kin → g"):             # pull
+        assert path in kept
+    assert 0 < len(kept) < len(en)

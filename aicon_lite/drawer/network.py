@@ -24,13 +24,15 @@ Quantities (per tick ``t``; ``prev`` = tick ``t-1``)::
                             evidence; a missed grasp / a blocked open hand truncate the
                             belief beyond the fingertips / behind the grasp point)
                 x_kin, Sigma_kin <- prev both, x_drawer, Sigma_drawer, w_grasp, prev w_grasp
+                            regime (Sigma_drawer)
                             (phi, theta, q, p): handle = p + q * axis(phi, theta); q, phi,
                             theta get process noise while grasped, p while not)
     connections p_visible <- x_ee, prev x_drawer          (handle angle vs field of view)
                 w_cam     <- p_visible, prev w_grasp       regime (p_visible):
                             p_visible * (1 - p_grasped) as the camera weight
                 p_grasped <- x_ee, x_hand, x_drawer, Sigma_drawer, prev x_kin, z_grip
-                            (expected grasp quality under the handle belief)
+                            regime (Sigma_drawer): expected grasp quality under
+                            the handle belief
                 w_grasp   <- p_grasped                     regime (p_grasped)
     goal        g = E[(q - q*)^2] = (mu_q - q*)^2 + Sigma_q   (q* = sensed 'target', 0.20 m)
 
@@ -53,7 +55,9 @@ How gradients arise (§V-B), all in one differentiable tick unrolled over K=2:
   ``a_ee -> x_ee -> Sigma_drawer -> p_grasped -> w_grasp => ...`` moves the camera
   sideways (triangulation, behaviour a).
 * **visibility**: ``a_ee -> x_ee -> p_visible -> w_cam -> Sigma_drawer ...`` turns the
-  camera back to the handle (behaviour b). Making ``w_cam`` passive deletes it.
+  camera back to the handle (behaviour b). Making ``w_cam`` passive deletes it; the
+  ``reduced`` ablation (:data:`REDUCED`) also freezes Sigma_drawer where it is read, which
+  deletes the uncertainty-reduction paths.
 
 Estimation vs decision: the controller calls ``tick`` with ``real=1`` (the world's
 measurements, full innovations); ``decide`` runs with ``real=0``: sensor innovations are
@@ -516,16 +520,21 @@ def declare(par: NetParams = NetParams()) -> Network:
                    doc="EE -> handle / kinematics interconnection weight")
     kin_inputs = (prev("x_kin"), prev("Sigma_kin"), "a_ee", "x_drawer", "Sigma_drawer", prev("w_grasp"),
                   "z_grip", "real")
+    # Sigma_drawer is a regime input of the joint estimator (it switches how much the handle
+    # belief informs the kinematics) and of p_grasped: the paths of behaviour a run through it
     net.component("x_kin", lambda *a: _kin_update(*a)[0], inputs=kin_inputs, shape=(6,),
-                  doc="(phi, theta, q, p): axis, opening, closed handle position")
+                  regime=("Sigma_drawer",), doc="(phi, theta, q, p): axis, opening, closed handle position")
     net.component("Sigma_kin", lambda *a: _kin_update(*a)[1], inputs=kin_inputs, shape=(6, 6),
-                  doc="kinematics covariance")
+                  regime=("Sigma_drawer",), doc="kinematics covariance")
     net.goal("g", goal, inputs=("x_kin", "Sigma_kin", "target"), doc="E[(q - target)^2], target 0.20 m in the paper")
     return net
 
 
-#: "reduced" ablation: these interconnections are made passive (their regime inputs frozen).
-REDUCED = ("w_cam", "p_grasped")
+#: "reduced" ablation (fig. 6): the viewpoint interconnections are made passive (their regime
+#: inputs frozen): ``w_cam`` (p_visible: behaviour b) and the readers of the handle's
+#: uncertainty, ``p_grasped``, ``x_kin``, ``Sigma_kin`` (Sigma_drawer: the uncertainty-reduction
+#: paths, behaviour a). 46 of the 152 paths remain: approach, grasp and pull.
+REDUCED = ("w_cam", "p_grasped", "x_kin", "Sigma_kin")
 
 
 @functools.lru_cache(maxsize=4)
