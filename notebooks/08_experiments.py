@@ -165,16 +165,19 @@ print(summary_table(abl))
 #
 # What our simulation shows at 20 trials per cell (`data/drawer/eval/fig6/summary.md`,
 # loaded above in full mode; every cell draws the cabinet pose per seed): the full
-# system succeeds in 65 % / 95 % / 80 % of the three starts and in all trials of the three
-# tasks; `sum` 85 / 80 / 70 % and `reduced` 80 / 65 / 85 % on the starts, 95–100 % on the
-# tasks. At n = 20 these differences lie inside the Wilson intervals, and the sum is not
-# jerkier (jerk rms 33–50 m/s³ for all three). The last column of the table says why
-# summing does not hurt as the paper's fig. 6 suggests: the paths *do* conflict (the
-# steepest and the summed gradient are more than 26° apart in 11–42 % of the ticks), but
-# with the speed cap the summed direction still leads to the same sub-goals. With
-# `w_cam` passive the side-cut measurements (notebook 06) still localise a handle first
-# seen from close by, so losing the visibility behaviour costs little here. These are
-# honest negative results, not tuned away.
+# system succeeds in 55 % / 85 % / 100 % of the three starts and in all trials of the
+# three tasks; `sum` 85 / 95 / 85 % and `reduced` 95 / 100 / 100 % on the starts, 95–100 %
+# on the tasks. So, unlike the paper's fig. 6, neither ablation is worse here, and on the
+# starts the full system is the *jerkiest* (jerk rms 27–75 m/s³ against 10–17). The last
+# column says why: far from the handle every gradient is tiny and the epistemic paths win
+# (view change for triangulation, bringing the handle to the image centre); where they
+# point in opposite directions (the steepest and the summed gradient more than 26° apart
+# in 54 % of start-left's ticks) the steepest rule alternates between them and the arm
+# lingers. `reduced` has no such paths: it approaches and localises the handle on the way
+# (the side-cut measurements of notebook 06). The sum averages the conflict out. This is
+# the limit the paper names for Blocks World (§IV: gradient descent "struggles with
+# competing" subgoals), showing up in the drawer. These are honest negative results, not
+# tuned away.
 #
 # ## Full-size results
 #
