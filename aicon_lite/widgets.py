@@ -285,7 +285,7 @@ def drawer_summary(mode: str, passive: tuple, prior_sigma: float, pixel_std: flo
 
 
 class DrawerPanel(InterconnectionPanel):
-    """:class:`InterconnectionPanel` on the drawer network: toggles ``w_cam`` / ``w_grasp`` passive, the
+    """:class:`InterconnectionPanel` on the drawer network: toggles each active interconnection passive, the
     steepest/sum switch, and sliders for the handle prior's sigma and the detector's pixel noise. Every
     change re-runs a short MuJoCo episode and redraws the path timeline, q, trace Σ_drawer, p_visible and
     p_grasped. Slider CSS classes: ``aicon-prior``, ``aicon-noise``."""

@@ -186,15 +186,18 @@ print("disturbance happened:", any(t.get("disturbance") for t in heavy.ticks),
 # %% [markdown]
 # ## Try it: the drawer panel
 #
-# Toggle the two active interconnections (`w_cam`: camera → handle, regime
-# `p_visible`; `w_grasp`: EE → handle and joint, regime `p_grasped`) between active and
-# passive, switch steepest / sum, and change the handle prior's σ (the mean is one σ
+# Toggle the active interconnections between active and passive (`w_cam`: camera →
+# handle, regime `p_visible`; `w_grasp`: EE → handle and joint, regime `p_grasped`;
+# `p_grasped`, `x_kin`, `Sigma_kin`: the readers of the handle's uncertainty, regime
+# `Sigma_drawer`), switch steepest / sum, and change the handle prior's σ (the mean is one σ
 # off; 0.10 m is the *uncertain* scenario's prior, 0.01 m about the nominal one) and the
 # detector's pixel noise.
 # Each change re-runs a short episode (a few seconds) and redraws. Things to try:
 #
 # - prior σ 0.10 m: view-change paths appear at the start and `trace Σ` falls first;
 # - `w_grasp` passive: no path runs through `p_grasped` any more — no approach, no grasp;
+# - `w_cam`, `p_grasped`, `x_kin` and `Sigma_kin` passive: the `reduced` ablation of
+#   notebook 08 — no view change for information, no visibility behaviour;
 # - `sum`: all path gradients at once — often still fine with a certain prior, but
 #   with σ = 0.10 m the conflicting paths add up to a wrong motion (the paper: jerky,
 #   occasionally fails);
