@@ -183,15 +183,13 @@ def step_scale(a: np.ndarray, path: int, prev_path: int, prev: np.ndarray, scale
     """
     if path != prev_path:
         return a.copy(), (path, a.copy(), np.ones(3))
-    scale = scale.copy()
+    scale, out = scale.copy(), a.copy()
     for k, sl in enumerate(_PARTS):
         d = float(a[sl] @ prev[sl])
         if d < 0.0:
             scale[k] = max(STEP_MIN, scale[k] * STEP_DOWN)
         elif d > 0.0:
             scale[k] = min(1.0, scale[k] * STEP_UP)
-    out = a.copy()
-    for k, sl in enumerate(_PARTS):
         out[sl] = a[sl] * scale[k]
     return out, (path, a.copy(), scale)
 
