@@ -168,7 +168,7 @@ print(summary_table(abl))
 # system succeeds in 55 % / 85 % / 100 % of the three starts and in all trials of the
 # three tasks; `sum` 85 / 95 / 85 % and `reduced` 95 / 100 / 100 % on the starts, 95–100 %
 # on the tasks. So, unlike the paper's fig. 6, neither ablation is worse here, and on the
-# starts the full system is the *jerkiest* (jerk rms 27–75 m/s³ against 10–17). The last
+# starts the full system is the *jerkiest* (jerk rms 27–75 m/s³ against 12–17). The last
 # column says why: far from the handle every gradient is tiny and the epistemic paths win
 # (view change for triangulation, bringing the handle to the image centre); where they
 # point in opposite directions (the steepest and the summed gradient more than 26° apart
