@@ -70,6 +70,13 @@ def test_fused_step_equals_tick_then_decide():
         np.testing.assert_allclose(np.asarray(out.grads[k]), a, rtol=1e-4, atol=1e-7 * np.abs(a).max())
     assert int(out.selection.path) == int(ref.selection.path)
     assert np.array_equal(np.asarray(key2), np.asarray(nxt))
+    # steepest mode (the key breaks ties there): the same selection and direction
+    _, _, out0, _ = fd.step(ctrl.state, ctrl.action, sensed, ctrl.zero, enabled=ctrl.enabled, mode=0, key=key)
+    ref0 = fd.decide(st_ref, ctrl.zero, dict(sensed, real=np.float32(0)), enabled=ctrl.enabled, mode=0, key=sub)
+    assert int(out0.selection.path) == int(ref0.selection.path)
+    for k in ref0.selection.direction:
+        a = np.asarray(ref0.selection.direction[k])
+        np.testing.assert_allclose(np.asarray(out0.selection.direction[k]), a, rtol=1e-4, atol=1e-7 * np.abs(a).max())
 
 
 def test_nominal_opens_drawer_from_observations(nominal_log):
@@ -263,6 +270,9 @@ def test_step_scale_halves_on_a_reversal_of_the_same_path_only():
     a, state = step_scale(down, 5, *state)               # another path wins: full step
     np.testing.assert_allclose(a, down)
     assert np.all(state[2] == 1.0) and state[0] == 5
+    hand_flip = down * np.array([1.0] * 6 + [-1.0])      # the hand reverses, the arm parts agree
+    a, state = step_scale(hand_flip, 5, *state)
+    assert list(state[2]) == [1.0, 1.0, STEP_DOWN] and a[6] == pytest.approx(STEP_DOWN)
 
 
 def test_reduced_ablation_drops_exactly_the_viewpoint_paths():

@@ -412,7 +412,9 @@ def _kin_update(k, P, a_ee, x_drawer, Sigma_drawer, w_grasp_prev, z_grip, real):
     # stale mean until the camera finds the handle again; fed in every tick (25 Hz) as if
     # independent, it would collapse q's release noise onto the stale opening, and the
     # re-localised handle would then move p instead of q (a heavy disturbance ending short
-    # of the target). Decisions (real = 0) keep the full update: the gate has no gradient.
+    # of the target). Decisions (real = 0) keep the full update on purpose: they predict what
+    # a tight belief will tell the joint estimator, which keeps the uncertainty-reduction
+    # gradients through Sigma_drawer alive while the belief is still loose.
     # A ramp, not a sigmoid: exactly 1 for a tight belief (trace below 0.9 KIN_GATE^2), 0 above 1.1.
     tight = jax.lax.stop_gradient(jnp.clip(0.5 + (1.0 - jnp.trace(Sigma_drawer) / KIN_GATE ** 2) / 0.2, 0.0, 1.0))
     b = ekf_update(Gaussian(k, P), x_drawer, h, Sigma_drawer + R_KIN ** 2 * jnp.eye(3), 1.0 - real * (1.0 - tight))
