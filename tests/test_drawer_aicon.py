@@ -58,25 +58,22 @@ def test_fused_step_equals_tick_then_decide():
     c, fd = decider()
     sensed = N.sensed_from_obs(obs, ctrl.R0, ctrl.calib, real=1.0, f_rest=ctrl.f_rest)
     key = jax.random.PRNGKey(7)
-    st, vals, out, key2 = fd.step(ctrl.state, ctrl.action, sensed, ctrl.zero, enabled=ctrl.enabled, mode=1, key=key)
     st_ref, vals_ref = c.tick(ctrl.state, ctrl.action, sensed)
     nxt, sub = jax.random.split(key)
-    ref = fd.decide(st_ref, ctrl.zero, dict(sensed, real=np.float32(0)), enabled=ctrl.enabled, mode=1, key=sub)
-    for k in st_ref:
-        np.testing.assert_allclose(np.asarray(st[k]), np.asarray(st_ref[k]), rtol=1e-5, atol=1e-9)
-    np.testing.assert_allclose(np.asarray(vals["p_grasped"]), np.asarray(vals_ref["p_grasped"]), rtol=1e-5)
-    for k in ref.grads:
-        a = np.asarray(ref.grads[k])
-        np.testing.assert_allclose(np.asarray(out.grads[k]), a, rtol=1e-4, atol=1e-7 * np.abs(a).max())
-    assert int(out.selection.path) == int(ref.selection.path)
-    assert np.array_equal(np.asarray(key2), np.asarray(nxt))
-    # steepest mode (the key breaks ties there): the same selection and direction
-    _, _, out0, _ = fd.step(ctrl.state, ctrl.action, sensed, ctrl.zero, enabled=ctrl.enabled, mode=0, key=key)
-    ref0 = fd.decide(st_ref, ctrl.zero, dict(sensed, real=np.float32(0)), enabled=ctrl.enabled, mode=0, key=sub)
-    assert int(out0.selection.path) == int(ref0.selection.path)
-    for k in ref0.selection.direction:
-        a = np.asarray(ref0.selection.direction[k])
-        np.testing.assert_allclose(np.asarray(out0.selection.direction[k]), a, rtol=1e-4, atol=1e-7 * np.abs(a).max())
+    for mode in (1, 0):   # sum, then steepest (where the key breaks ties)
+        st, vals, out, key2 = fd.step(ctrl.state, ctrl.action, sensed, ctrl.zero, enabled=ctrl.enabled,
+                                      mode=mode, key=key)
+        ref = fd.decide(st_ref, ctrl.zero, dict(sensed, real=np.float32(0)), enabled=ctrl.enabled, mode=mode,
+                        key=sub)
+        for k in st_ref:
+            np.testing.assert_allclose(np.asarray(st[k]), np.asarray(st_ref[k]), rtol=1e-5, atol=1e-9)
+        np.testing.assert_allclose(np.asarray(vals["p_grasped"]), np.asarray(vals_ref["p_grasped"]), rtol=1e-5)
+        for got, want in ((out.grads, ref.grads), (out.selection.direction, ref.selection.direction)):
+            for k in want:
+                a = np.asarray(want[k])
+                np.testing.assert_allclose(np.asarray(got[k]), a, rtol=1e-4, atol=1e-7 * np.abs(a).max())
+        assert int(out.selection.path) == int(ref.selection.path)
+        assert np.array_equal(np.asarray(key2), np.asarray(nxt))
 
 
 def test_nominal_opens_drawer_from_observations(nominal_log):

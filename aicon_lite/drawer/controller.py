@@ -150,12 +150,13 @@ class AiconController:
         xh = float(vals_np["x_hand"][0])
         if (xh >= 1.0 and a_h > 0) or (xh <= 0.0 and a_h < 0):
             a_h = 0.0
-        if not np.all(np.isfinite(a_lin)) or not np.all(np.isfinite(a_ang)) or not math.isfinite(a_h):
+        a7 = np.concatenate([a_lin, a_ang, [a_h]])
+        if not np.all(np.isfinite(a7)):
             return Decision(np.zeros(6), 0.0, -1, -1, np.zeros(len(self.c.paths)), vals_np,
                             "non-finite gradient")
         # the sum ablation descends one function (the total goal): no path switches there
         path = -1 if self.mode == MODES["sum"] else int(sel.path)
-        a7, self.steps = step_scale(np.concatenate([a_lin, a_ang, [a_h]]), path, *self.steps)
+        a7, self.steps = step_scale(a7, path, *self.steps)
         a, a_h = a7[:6].astype(np.float32), float(a7[6])
         self.action = {"a_ee": jnp.asarray(a), "a_hand": jnp.asarray([a_h], jnp.float32)}
         twist = a * np.asarray(N.EE_CAPS)
