@@ -284,3 +284,40 @@ def test_loose_handle_belief_does_not_lock_the_opening_after_a_release():
     q_var_ungated, k_ungated = run(0.0)
     assert q_var_ungated < 0.1 * N.Q_RELEASE ** 2
     assert k_ungated[2] > 0.02 + 0.01    # part of the stale opening survives in q; p took the rest
+
+
+def test_kin_mean_gains_nothing_from_believing():
+    """In a decision the joint estimate's *mean* must not depend on how certain the handle
+    or the joint is (the posterior mean is a martingale): with a residual between handle
+    belief and joint, d mean / d Sigma_drawer and d mean / d prev Sigma_kin are zero, while
+    the covariance still depends on Sigma_drawer (the information paths). The values are
+    the plain EKF update (core ``ekf_update``, the exact linear-Gaussian reference)."""
+    import jax
+
+    from aicon_lite.core import Gaussian, ekf_update
+
+    k0 = jnp.asarray([np.pi, 0.0, 0.05, 0.7, 0.0, 0.7], jnp.float32)    # axis -x
+    P0 = jnp.asarray(np.diag([1e-3, 1e-3, 4e-4, 1e-4, 1e-4, 1e-4]), jnp.float32)
+    z = jnp.asarray([0.62, 0.01, 0.69], jnp.float32)                    # 3 cm residual along the axis
+    S = jnp.asarray(0.01 ** 2 * np.eye(3), jnp.float32)
+
+    def kin(k, P, Sd):
+        return N._kin_update(k, P, jnp.zeros(6), z, Sd, 0.0, 0.0, 0.0)
+
+    dmean_dS = jax.jacobian(lambda Sd: kin(k0, P0, Sd)[0])(S)
+    dmean_dP = jax.jacobian(lambda P: kin(k0, P, S)[0])(P0)
+    dcov_dS = jax.jacobian(lambda Sd: kin(k0, P0, Sd)[1])(S)
+    assert float(jnp.abs(dmean_dS).max()) == 0.0 and float(jnp.abs(dmean_dP).max()) == 0.0
+    assert float(jnp.abs(dcov_dS[2, 2]).max()) > 1e-3                  # q's variance: Sigma_drawer matters
+    dmean_dz = jax.jacobian(lambda zz: N._kin_update(k0, P0, jnp.zeros(6), zz, S, 0.0, 0.0, 0.0)[0])(z)
+    assert float(jnp.abs(dmean_dz[2]).max()) > 0.1                     # the pull path (handle -> q) stays
+
+    def h(s):
+        return s[3:6] + s[2] * N.axis_of(s[0], s[1])
+
+    noise = jnp.diag(jnp.array([0.0, 0.0, 1e-8] + [N.Q_P ** 2] * 3))    # a decision's process noise, not grasped
+    ref = ekf_update(Gaussian(k0, P0 + noise), z, h,
+                     S + N.R_KIN ** 2 * jnp.eye(3), 1.0)
+    k, P = kin(k0, P0, S)
+    np.testing.assert_allclose(np.asarray(k), np.asarray(ref.mean), atol=1e-6)
+    np.testing.assert_allclose(np.asarray(P), np.asarray(ref.cov) + N.SIG_MIN * np.eye(6), rtol=1e-4, atol=1e-10)

@@ -412,12 +412,23 @@ def _kin_update(k, P, a_ee, x_drawer, Sigma_drawer, w_grasp_prev, z_grip, real):
     # stale mean until the camera finds the handle again; fed in every tick (25 Hz) as if
     # independent, it would collapse q's release noise onto the stale opening, and the
     # re-localised handle would then move p instead of q (a heavy disturbance ending short
-    # of the target). Decisions (real = 0) keep the full update on purpose: they predict what
-    # a tight belief will tell the joint estimator, which keeps the uncertainty-reduction
-    # gradients through Sigma_drawer alive while the belief is still loose.
+    # of the target). Decisions (real = 0) keep the full update: they predict what a tight
+    # belief will tell the joint estimator (the covariance paths Sigma_drawer -> Sigma_kin).
     # A ramp, not a sigmoid: exactly 1 for a tight belief (trace below 0.9 KIN_GATE^2), 0 above 1.1.
     tight = jax.lax.stop_gradient(jnp.clip(0.5 + (1.0 - jnp.trace(Sigma_drawer) / KIN_GATE ** 2) / 0.2, 0.0, 1.0))
-    b = ekf_update(Gaussian(k, P), x_drawer, h, Sigma_drawer + R_KIN ** 2 * jnp.eye(3), 1.0 - real * (1.0 - tight))
+    w = 1.0 - real * (1.0 - tight)
+    R = Sigma_drawer + R_KIN ** 2 * jnp.eye(3)
+    b = ekf_update(Gaussian(k, P), x_drawer, h, R, w)
+    # No gain from believing: the mean's update takes its gain with the covariances held
+    # fixed. The posterior mean is a martingale (its expected change under any action is
+    # zero), so how informative a measurement will be must not move the mean in a known
+    # direction; only the covariance may depend on it. Otherwise the gain's sensitivity to
+    # Sigma_drawer / Sigma_kin times the current residual between handle belief and joint
+    # (whose sign is arbitrary) is a gradient of "make the handle certain, so that q
+    # jumps towards the target": such paths won far from the handle and alternated.
+    sg = jax.lax.stop_gradient
+    mean = ekf_update(Gaussian(k, sg(P)), x_drawer, h, sg(R), w).mean
+    b = Gaussian(mean, b.cov)
     # the joint limit: a drawer is never further in than closed (q >= 0). A violating
     # estimate is projected onto q = 0 along the covariance (the gain-weighted projection of
     # constrained Kalman filtering), which moves p through its correlation with q: a handle
