@@ -89,8 +89,12 @@ print({b: f"{v:.0%}" for b, v in E.behaviour_shares(log).items()})
 # the bar), and **pulls** as soon as `p_grasped` is high — the pull path's gain is the
 # grasp of the tick before, so it wins only after the grasp is real. No phase flag
 # switched anything: the likelihoods changed the path norms. With an uncertain prior
-# (full mode), **view change** paths come first: the camera moves sideways while
-# `trace Σ_drawer` falls, because a smaller Σ raises the expected grasp quality.
+# (full mode) `trace Σ_drawer` falls tenfold on the way in, before the hand closes: the
+# approach itself changes the viewpoint (the camera rides 6 cm beside the fingers and
+# turns with the hand). The information paths (view change, visibility: a smaller Σ
+# raises the expected grasp quality and lowers the goal's variance term) carry a sizeable
+# gradient from the start, but they win only where approaching is worth little: at the
+# edge of the view, and after the drawer is taken out of the hand (below).
 #
 # The same run by its individual paths (all paths that won at least once):
 
@@ -154,10 +158,11 @@ for s in snaps:
     print(f"t = {s['t']:.1f} s: behaviours on the grid: {', '.join(beh)}")
 
 # %% [markdown]
-# At the start (Σ large), away from the handle, **view change** wins: moving to see the
-# handle from another angle is worth more than approaching an uncertain target; close
-# to the handle, where the bar would leave the (narrowing) view, **visibility** wins,
-# and in front of it **approach**. As Σ falls, approach takes over more of the grid and
+# At the start (Σ large) **approach** wins over most of the grid; where the handle
+# would leave the view (the grid's edge, close to the bar) **visibility** wins, and
+# **view change** shows in a cell or two at most (full mode: 20 visibility cells and one
+# view-change cell of 225 at t = 0, none from t = 2.5 s on). As Σ falls, approach takes
+# over the whole grid and
 # its arrows converge on the handle estimate; once grasped, **pull** arrows point along
 # the (estimated) drawer axis everywhere. The field is not fixed: it is recomputed from the estimates every tick,
 # so it changes as the robot learns (the paper's "adaptive potential field").
@@ -194,13 +199,13 @@ print("disturbance happened:", any(t.get("disturbance") for t in heavy.ticks),
 # detector's pixel noise.
 # Each change re-runs a short episode (a few seconds) and redraws. Things to try:
 #
-# - prior σ 0.10 m: view-change paths appear at the start and `trace Σ` falls first;
+# - prior σ 0.10 m: `trace Σ` falls on the way in, long before the grasp;
 # - `w_grasp` passive: no path runs through `p_grasped` any more — no approach, no grasp;
 # - `w_cam`, `p_grasped`, `x_kin` and `Sigma_kin` passive: the `reduced` ablation of
 #   notebook 08 — no view change for information, no visibility behaviour;
-# - `sum`: all path gradients at once — often still fine with a certain prior, but
-#   with σ = 0.10 m the conflicting paths add up to a wrong motion (the paper: jerky,
-#   occasionally fails);
+# - `sum`: all path gradients at once — smooth here, and usually fine; it fails where
+#   paths conflict, e.g. after a heavy disturbance it re-grasps before the handle is
+#   re-found and stops short (notebook 08);
 # - pixel noise up: the triangulation needs more views, and eventually fails.
 
 # %% tags=["nbval-ignore-output"]

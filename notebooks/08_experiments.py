@@ -39,6 +39,7 @@ CONDS = ["nominal", "uncertain", "heavy-disturbance"] if FAST else list(CONDITIO
 ABLATIONS = [c for c in ("aicon", "aicon-sum", "aicon-reduced") if c in CONTROLLER_NAMES]
 ABL_CONDS = ["start-up", "task-open10"] if FAST else list(ABLATION_CONDITIONS)
 ABL_TRIALS = 1 if FAST else 5
+INFO_CONDS = ["heavy-disturbance"] if FAST else ["uncertain", "heavy-disturbance"]
 WORKERS = 1 if FAST else None  # fast: in this kernel (spawning workers costs more than it saves on 2 cores)
 PRECOMPUTED = DATA_DIR / "drawer" / "eval"  # optional: full-size results.json written by the commands below
 print("controllers:", COMPARE, "| conditions:", CONDS, "| trials:", TRIALS)
@@ -165,26 +166,59 @@ print(summary_table(abl))
 #
 # What our simulation shows at 20 trials per cell (`data/drawer/eval/fig6/summary.md`,
 # loaded above in full mode; every cell draws the cabinet pose per seed): the full
-# system succeeds in 55 % / 85 % / 100 % of the three starts and in all trials of the
-# three tasks; `sum` 85 / 95 / 85 % and `reduced` 95 / 100 / 100 % on the starts, 95–100 %
-# on the tasks. So, unlike the paper's fig. 6, neither ablation is worse here, and on the
-# starts the full system is the *jerkiest* (jerk rms 27–75 m/s³ against 12–17). The last
-# column says why: far from the handle every gradient is tiny and the epistemic paths win
-# (view change for triangulation, bringing the handle to the image centre); where they
-# point in opposite directions (the steepest and the summed gradient more than 26° apart
-# in 54 % of start-left's ticks) the steepest rule alternates between them and the arm
-# lingers. `reduced` has no such paths: it approaches and localises the handle on the way
-# (the side-cut measurements of notebook 06). The sum averages the conflict out. This is
-# the limit the paper names for Blocks World (§IV: gradient descent "struggles with
-# competing" subgoals), showing up in the drawer. These are honest negative results, not
-# tuned away.
+# system succeeds in 95 % / 100 % / 100 % of the three starts and in all trials of the
+# three tasks (119 of 120; start-left seed 2, which every variant fails, is an
+# overconfident depth fix of the rolled camera); `sum` in 114 of 120 (95 / 80 / 100 % on
+# the starts, 95–100 % on the tasks: its other failures stop the pull 2–9 cm short, where
+# summed paths conflict); `reduced` in 119 of 120, with the same successes as the full
+# system trial for trial (109 of the 120 trials end at the identical opening). That is the
+# finding of these conditions: none of them needs information gathering. The approach
+# itself moves the camera (it rides 6 cm beside the fingers and turns with the hand), the
+# handle comes into view on the way, and the information paths, alive but weaker, win in
+# none of the ticks logged once per second (6.6 % of them in the heavy disturbance).
+# The sum is *smoother* than the steepest rule here (jerk rms 8–12 against 15–18 m/s³):
+# each switch of the winning path turns the command at the speed cap, while
+# the sum changes direction gradually. The paper reports the opposite for its sum; we
+# report what we measure.
+#
+# ## Ablations where information is needed
+#
+# The heavy disturbance of fig. 5 is such a task: the drawer is taken out of the hand,
+# the handle belief and `q` become uncertain, the robot must find the handle again by
+# looking (visibility, view change) and detect the grasp anew. Here the ablations part:
+
+# %%
+info = trials("fig6-info", ABLATIONS, INFO_CONDS, ABL_TRIALS)
+
+# %%
+print_counts(info, ABLATIONS, INFO_CONDS)
+
+# %%
+fig, axes = plt.subplots(1, 2, figsize=(11, 3.6))
+E.plot_success(info, axes[0], INFO_CONDS, ABLATIONS, title="ablations: success")
+E.plot_metric(info, "jerk_rms", axes[1], INFO_CONDS, ABLATIONS, ylabel="jerk rms of the EE command (m/s³)",
+              title="smoothness")
+fig.tight_layout()
+plt.show()
+
+# %% [markdown]
+# At 100 trials per cell (`data/drawer/eval/fig6-info/summary.md`): under uncertainty all
+# three variants succeed (100 / 100 / 100 %); under the heavy disturbance the full system
+# succeeds in 98 %, `reduced` in 59 % and `sum` in 51 %. `reduced` has no path that looks
+# for the handle: it re-grasps on the stale belief and its failures end with the opening
+# estimate at 0.19 m and the true one at 0.14 m on average. `sum` blends looking with
+# re-grasping: it re-grasps before the handle is re-localised, and ends with the
+# estimate at 0.20 m but the drawer at 0.17 m. This is the paper's fig. 6 finding (making
+# the interconnections passive "results in sharp performance drops, particularly in
+# tasks requiring view-point adjustment or grasping"; the sum "occasionally" fails), in
+# the one condition of ours that needs the viewpoint interconnections.
 #
 # ## Full-size results
 #
 # The issue's acceptance criteria (≥ 95 % over ≥ 100 trials per condition, baselines and
 # ablations as the paper reports) need the full counts. These commands write
 # `results.json`, `summary.md` and the library's own `fig5cd.png` / `fig6.png`; with
-# `--out data/drawer/eval/fig5` and `.../fig6` this notebook loads them in full mode
+# `--out data/drawer/eval/fig5`, `.../fig6` and `.../fig6-info` this notebook loads them in full mode
 # instead of re-running (only `results.json` is read; the per-trial logs in `trials/`
 # need not be kept):
 #
@@ -194,6 +228,9 @@ print(summary_table(abl))
 #     python -m aicon_lite.drawer evaluate --controllers aicon aicon-sum aicon-reduced \
 #         --conditions start-left start-right start-up task-open10 task-open30 task-close \
 #         --trials 20 --seed 0 --log-every 25 --out data/drawer/eval/fig6
+#     python -m aicon_lite.drawer evaluate --controllers aicon aicon-sum aicon-reduced \
+#         --conditions uncertain heavy-disturbance \
+#         --trials 100 --seed 0 --log-every 25 --out data/drawer/eval/fig6-info
 #
 # A trial takes 1–6 s of CPU (a failing one runs to the 30 s time limit), so the first
 # command is about 1200 trials ≈ 30–60 min on 2 cores.

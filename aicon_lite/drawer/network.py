@@ -53,7 +53,11 @@ How gradients arise (§V-B), all in one differentiable tick unrolled over K=2:
   ``Sigma_drawer`` shrinks; ``Sigma_drawer`` after the (predicted, zero-innovation)
   camera update depends on the camera pose through the bearing Jacobian:
   ``a_ee -> x_ee -> Sigma_drawer -> p_grasped -> w_grasp => ...`` moves the camera
-  sideways (triangulation, behaviour a).
+  sideways (triangulation, behaviour a); and ``Sigma_drawer -> Sigma_kin -> g`` (the goal
+  is the expected cost, so q's variance counts). The joint estimate's *mean* takes its
+  gain with the covariances held fixed (:func:`_kin_update`): the expected posterior mean
+  does not depend on how informative a measurement will be, so information acts on the
+  goal only through covariances and the grasp quality, never by "believing harder".
 * **visibility**: ``a_ee -> x_ee -> p_visible -> w_cam -> Sigma_drawer ...`` turns the
   camera back to the handle (behaviour b). Making ``w_cam`` passive deletes it; the
   ``reduced`` ablation (:data:`REDUCED`) also freezes Sigma_drawer where it is read, which
