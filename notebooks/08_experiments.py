@@ -62,6 +62,19 @@ def print_counts(rows, controllers, conditions):
         print(f"{c:13s}", "  ".join(f"{cd} {counts.get((c, cd), (0, 0))[0]}/{counts.get((c, cd), (0, 0))[1]}"
                                     for cd in conditions))
 
+
+def plot_ablation(rows, conditions, title, path_length=True):
+    """Success (and its Wilson interval), jerk and optionally path length per condition and variant."""
+    fig, axes = plt.subplots(1, 3 if path_length else 2, figsize=(16 if path_length else 11, 3.8))
+    E.plot_success(rows, axes[0], conditions, ABLATIONS, title=title)
+    E.plot_metric(rows, "jerk_rms", axes[1], conditions, ABLATIONS, ylabel="jerk rms of the EE command (m/s³)",
+                  title="smoothness")
+    if path_length:
+        E.plot_metric(rows, "path_length", axes[2], conditions, ABLATIONS, ylabel="EE path length (m)",
+                      title="path length")
+    fig.tight_layout()
+    plt.show()
+
 # %% [markdown]
 # The conditions are scenario files of the world (`data/drawer/*.json`):
 #
@@ -146,13 +159,7 @@ abl = trials("fig6", ABLATIONS, ABL_CONDS, ABL_TRIALS)
 print_counts(abl, ABLATIONS, ABL_CONDS)
 
 # %%
-fig, axes = plt.subplots(1, 3, figsize=(16, 3.8))
-E.plot_success(abl, axes[0], ABL_CONDS, ABLATIONS, title="fig. 6: success")
-E.plot_metric(abl, "jerk_rms", axes[1], ABL_CONDS, ABLATIONS, ylabel="jerk rms of the EE command (m/s³)",
-              title="smoothness")
-E.plot_metric(abl, "path_length", axes[2], ABL_CONDS, ABLATIONS, ylabel="EE path length (m)", title="path length")
-fig.tight_layout()
-plt.show()
+plot_ablation(abl, ABL_CONDS, "fig. 6: success")
 
 # %%
 print(summary_table(abl))
@@ -194,12 +201,7 @@ info = trials("fig6-info", ABLATIONS, INFO_CONDS, ABL_TRIALS)
 print_counts(info, ABLATIONS, INFO_CONDS)
 
 # %%
-fig, axes = plt.subplots(1, 2, figsize=(11, 3.6))
-E.plot_success(info, axes[0], INFO_CONDS, ABLATIONS, title="ablations: success")
-E.plot_metric(info, "jerk_rms", axes[1], INFO_CONDS, ABLATIONS, ylabel="jerk rms of the EE command (m/s³)",
-              title="smoothness")
-fig.tight_layout()
-plt.show()
+plot_ablation(info, INFO_CONDS, "ablations where information is needed: success", path_length=False)
 
 # %% [markdown]
 # At 100 trials per cell (`data/drawer/eval/fig6-info/summary.md`): under uncertainty all
