@@ -139,3 +139,26 @@ def test_success_counts_and_experiment_plots():
     E.plot_success(rows)
     E.plot_metric(rows, "t_end", only_success=True)
     plt.close("all")
+
+
+def test_potential_snapshots_follow_the_controllers_own_run(tmp_path):
+    """Fig. 4's snapshots sample the belief of the run itself: one estimation tick per
+    observation (a second tick on the same image would count it twice), so at each moment
+    the belief equals the run log's at that time. Bad moments are refused."""
+    from aicon_lite.drawer.experiments import condition, run_episode
+    from aicon_lite.drawer.potential import potential_figure
+
+    sc, _ = condition("nominal")
+    snaps = E.potential_snapshots("nominal", seed=0, moments=(0.0, 0.4), n=3)
+    log = run_episode("aicon", sc, seed=0, time_limit=0.6)
+    for s in snaps:
+        t = min(log.ticks, key=lambda r: abs(r["t"] - s["t"]))
+        assert abs(t["t"] - s["t"]) < 1e-6
+        np.testing.assert_allclose(s["handle_est"], t["handle_est"], atol=1e-6)
+        assert s["trace"] == pytest.approx(t["tr_sigma_drawer"], rel=1e-5)
+        assert s["P"].shape == (3, 3) and (s["P"] >= 0).all()
+    for bad in ((0.4, 0.0), (1e6,), ()):
+        with pytest.raises(ValueError, match="moments"):
+            E.potential_snapshots("nominal", seed=0, moments=bad, n=3)
+    counts = potential_figure(str(tmp_path / "fig4.png"), "nominal", 0, (0.0,), n=3)
+    assert (tmp_path / "fig4.png").stat().st_size > 0 and sum(counts[0]["behaviours"].values()) == 9

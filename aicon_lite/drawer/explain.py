@@ -465,36 +465,10 @@ def plot_run(log, axes=None, title: str | None = None, rows: str = "behaviour"):
 # ------------------------------------------------------------------ fig. 4
 def potential_snapshots(condition: str = "uncertain", seed: int = 0, moments=(0.0, 2.0, 6.0),
                         half: float = 0.25, n: int = 11, controller=None) -> list[dict]:
-    """Run AICON and, at each moment (s), sample the steepest descent direction on an xz grid around the
-    handle estimate (:func:`aicon_lite.drawer.potential.field_at`). Each snapshot: ``t``, grid ``xs``, ``zs``,
-    winning path ``P``, unit direction ``U``, ``W``, ``handle_est``, ``true_handle``, ``ee``, ``trace``."""
-    from .controller import AiconController, prior_belief
-    from .env import DrawerEnv
-    from .experiments import condition as get_condition
-    from .potential import field_at
+    """Fig. 4's snapshots: :func:`aicon_lite.drawer.potential.snapshots` (the same arguments)."""
+    from .potential import snapshots
 
-    sc, target = get_condition(condition)
-    env = DrawerEnv(sc, seed=seed)
-    obs, info = env.reset(seed, sc)
-    ctrl = controller or AiconController(target=target)
-    ctrl.reset(obs, prior_belief(sc, info))
-    out = []
-    try:
-        for tm in moments:
-            while obs.t < tm - 1e-9:
-                d = ctrl.step(obs)
-                obs, info = env.step(d.a_ee, d.a_hand)
-            ctrl.step(obs)
-            c = np.asarray(ctrl.state["x_drawer"], float)
-            xs = np.linspace(c[0] - 2 * half, c[0] + 0.3 * half, n)
-            zs = np.linspace(c[2] - half, c[2] + half, n)
-            P, U, W = field_at(ctrl, obs, xs, zs)
-            out.append(dict(t=float(obs.t), xs=xs, zs=zs, P=P, U=U, W=W, handle_est=c,
-                            true_handle=np.asarray(info.handle_pos, float), ee=np.asarray(obs.ee_pos, float),
-                            trace=float(np.trace(np.asarray(ctrl.state["Sigma_drawer"])))))
-    finally:
-        env.close()
-    return out
+    return snapshots(condition, seed, moments, half, n, controller)
 
 
 def draw_potential(snap: dict, labels, ax, legend: bool = True):

@@ -4,7 +4,8 @@ At chosen moments of a run the controller's belief is frozen; the EE position is
 over a grid in the world xz plane (y and orientation as at that moment) and at each
 grid point the decision of eq. 4 is computed (all path gradients, steepest selection,
 predicted measurements as in :mod:`.network`). Arrows show the chosen EE direction
-restricted to xz, coloured by the winning path. Only the estimator state is used.
+restricted to xz, coloured by the winning path's behaviour. Only the estimator state is
+used.
 
 ``python -m aicon_lite.drawer.potential OUT.png [condition] [seed] [t1 t2 ...]``
 """
@@ -12,6 +13,7 @@ from __future__ import annotations
 
 import os
 import sys
+from collections import Counter
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
@@ -46,59 +48,67 @@ def field_at(ctrl, obs, xs, zs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return P, U, W
 
 
-def potential_figure(out_png: str, condition: str = "uncertain", seed: int = 0, moments=(0.0, 2.0, 6.0),
-                     half: float = 0.25, n: int = 11) -> list[dict]:
-    import matplotlib.pyplot as plt  # no backend switch: callers (CLI, notebooks) choose it
-
+def snapshots(condition: str = "uncertain", seed: int = 0, moments=(0.0, 2.0, 6.0),
+              half: float = 0.25, n: int = 11, controller=None) -> list[dict]:
+    """Run AICON and, at each moment (s), sample the steepest descent direction on an xz grid
+    around the handle estimate (:func:`field_at`). The run is the controller's own: one
+    estimation tick per observation, and the decision taken at a moment is the one executed
+    next. Each snapshot: ``t``, grid ``xs``, ``zs``, winning path ``P``, unit direction
+    ``U``, ``W``, ``handle_est``, ``true_handle`` (for the figure only), ``ee``, ``trace``."""
     from .controller import AiconController, prior_belief
     from .env import DrawerEnv
     from .experiments import condition as get_condition
 
     sc, target = get_condition(condition)
+    moments = [float(m) for m in moments]
+    if not moments or any(not 0.0 <= m <= sc.time_limit for m in moments) or moments != sorted(moments):
+        raise ValueError(f"moments must be increasing times in [0, {sc.time_limit:g}] s; got {moments}")
     env = DrawerEnv(sc, seed=seed)
     obs, info = env.reset(seed, sc)
-    ctrl = AiconController(target=target)
+    ctrl = controller or AiconController(target=target)
     ctrl.reset(obs, prior_belief(sc, info))
-    labels = ctrl.path_labels()
-    cmap = plt.get_cmap("tab10")
-    colours: dict = {}
-    fig, axes = plt.subplots(1, len(moments), figsize=(5.2 * len(moments), 5), squeeze=False)
-    res = []
-    for ax, tm in zip(axes[0], moments):
-        while obs.t < tm - 1e-9:
-            d = ctrl.step(obs)
+    out = []
+    try:
+        for tm in moments:
+            while True:  # bounded: obs.t grows by one tick per pass and tm <= the time limit
+                d = ctrl.step(obs)
+                if d.stop:
+                    raise RuntimeError(f"the controller stopped at t = {obs.t:.2f} s: {d.stop}")
+                if obs.t >= tm - 1e-9:
+                    break
+                obs, info = env.step(d.a_ee, d.a_hand)
+            c = np.asarray(ctrl.state["x_drawer"], float)
+            xs = np.linspace(c[0] - 2 * half, c[0] + 0.3 * half, n)
+            zs = np.linspace(c[2] - half, c[2] + half, n)
+            P, U, W = field_at(ctrl, obs, xs, zs)
+            out.append(dict(t=float(obs.t), xs=xs, zs=zs, P=P, U=U, W=W, handle_est=c,
+                            true_handle=np.asarray(info.handle_pos, float), ee=np.asarray(obs.ee_pos, float),
+                            trace=float(np.trace(np.asarray(ctrl.state["Sigma_drawer"])))))
             obs, info = env.step(d.a_ee, d.a_hand)
-        ctrl.step(obs)  # estimate at this moment (state now includes obs)
-        c = np.asarray(ctrl.state["x_drawer"], float)
-        xs = np.linspace(c[0] - 2 * half, c[0] + 0.3 * half, n)
-        zs = np.linspace(c[2] - half, c[2] + half, n)
-        P, U, W = field_at(ctrl, obs, xs, zs)
-        X, Z = np.meshgrid(xs, zs)
-        for p in np.unique(P):
-            colours.setdefault(int(p), cmap(len(colours) % 10))
-            m = P == p
-            ax.quiver(X[m], Z[m], U[m], W[m], color=colours[int(p)], scale=25, width=0.006,
-                      label=labels[p] if p >= 0 else "sum")
-        ax.plot(*c[[0, 2]], "k*", ms=14, label="handle estimate")
-        ax.plot(info.handle_pos[0], info.handle_pos[2], "rx", ms=10, label="true handle (truth, for the figure)")
-        ax.plot(obs.ee_pos[0], obs.ee_pos[2], "bo", ms=8, label="EE now")
-        ax.set_title(f"t = {obs.t:.1f} s, trace Sigma = {np.trace(np.asarray(ctrl.state['Sigma_drawer'])):.1e}")
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("z (m)")
-        ax.set_aspect("equal")
-        res.append({"t": obs.t, "paths": {labels[p] if p >= 0 else "sum": int((P == p).sum()) for p in np.unique(P)}})
-    env.close()
-    handles, labs = [], []
-    for ax in axes[0]:
-        for h, lab in zip(*ax.get_legend_handles_labels()):
-            if lab not in labs:
-                handles.append(h)
-                labs.append(lab)
-    fig.legend(handles, labs, loc="lower center", fontsize=7, ncol=2)
-    fig.tight_layout(rect=(0, 0.18, 1, 1))
+    finally:
+        env.close()
+    return out
+
+
+def potential_figure(out_png: str, condition: str = "uncertain", seed: int = 0, moments=(0.0, 2.0, 6.0),
+                     half: float = 0.25, n: int = 11) -> list[dict]:
+    """:func:`snapshots` drawn as one panel per moment (:func:`~aicon_lite.drawer.explain.draw_potential`,
+    arrows coloured by the winning path's behaviour); returns the path counts per moment."""
+    import matplotlib.pyplot as plt  # no backend switch: callers (CLI, notebooks) choose it
+
+    from .controller import decider
+    from .explain import behaviour, draw_potential
+
+    labels = decider()[0].path_labels()
+    snaps = snapshots(condition, seed, moments, half, n)
+    fig, axes = plt.subplots(1, len(snaps), figsize=(5.2 * len(snaps), 5), squeeze=False)
+    for i, (ax, s) in enumerate(zip(axes[0], snaps)):
+        draw_potential(s, labels, ax, legend=(i == 0))
+    fig.tight_layout()
     fig.savefig(out_png, dpi=90)
     plt.close(fig)
-    return res
+    return [{"t": s["t"], "behaviours": dict(Counter("sum" if p < 0 else behaviour(labels[p]) for p in s["P"].ravel()))}
+            for s in snaps]
 
 
 if __name__ == "__main__":
