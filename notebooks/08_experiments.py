@@ -184,8 +184,10 @@ print(summary_table(abl))
 # handle comes into view on the way, and the information paths, alive but weaker, win in
 # none of the ticks logged once per second (6.6 % of them in the heavy disturbance).
 # The sum is *smoother* than the steepest rule here (jerk rms 8–12 against 15–18 m/s³):
-# each switch of the winning path turns the command at the speed cap, while
-# the sum changes direction gradually. The paper reports the opposite for its sum; we
+# eq. 4 moves one action group per tick, and 64–80 % of the steepest rule's squared
+# jerk falls in the 5–9 % of ticks around a switch between the EE twist and the hand
+# (nominal and open-10, seeds 0–2), where the EE command stops or restarts at the speed
+# cap; the sum moves both groups at once and changes direction gradually. The paper reports the opposite for its sum; we
 # report what we measure.
 #
 # ## Ablations where information is needed
