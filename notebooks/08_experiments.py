@@ -181,8 +181,9 @@ print(summary_table(abl))
 # system trial for trial (109 of the 120 trials end at the identical opening). That is the
 # finding of these conditions: none of them needs information gathering. The approach
 # itself moves the camera (it rides 6 cm beside the fingers and turns with the hand), the
-# handle comes into view on the way, and the information paths, alive but weaker, win in
-# none of the ticks logged once per second (6.6 % of them in the heavy disturbance).
+# handle comes into view on the way, and the information paths, alive but weaker, rarely
+# win (in none of the 1392 ticks logged once per second, against 6.6 % in the heavy
+# disturbance; the 11 trials that end at another opening with `reduced` are start-up ones).
 # The sum is *smoother* than the steepest rule here (jerk rms 8–12 against 15–18 m/s³):
 # eq. 4 moves one action group per tick, and 64–80 % of the steepest rule's squared
 # jerk falls in the 5–9 % of ticks around a switch between the EE twist and the hand

@@ -9,6 +9,7 @@ import jax
 import numpy as np
 import pytest
 
+from aicon_lite.drawer import explain as E
 from aicon_lite.drawer import network as N
 from aicon_lite.drawer.controller import AiconController, decider, prior_belief
 from aicon_lite.drawer.env import DrawerEnv
@@ -157,11 +158,14 @@ def heavy_log():
 
 
 def test_behaviour_a_viewpoints_reduce_uncertainty_before_grasp(uncertain_log):
-    """(a): large prior -> the camera sees the handle from new viewpoints and trace(Sigma)
-    falls >= 10x before the hand closes. Here the approach path itself supplies the parallax
-    (the camera rides 6 cm beside the fingers and turns with the hand); the gradient of the
-    information path (a_ee -> x_ee -> Sigma_drawer -> p_grasped ...) is alive from the start
-    at a sizeable fraction of the approach's, though it does not win in this run."""
+    """(a): large prior -> the handle is seen from new viewpoints (its bearing from the EE
+    turns by > 10 deg on the way in) and trace(Sigma) falls >= 10x before the hand closes.
+    Here the approach path itself supplies the parallax (the camera rides 6 cm beside the
+    fingers and turns with the hand), so these two checks alone would hold without any
+    information path (the ``reduced`` ablation passes them too); what ties (a) to
+    information is the view-change gradient (a_ee -> x_ee -> Sigma_drawer -> p_grasped ...),
+    alive from the start at a sizeable fraction of the approach's, though it does not win
+    in this run."""
     log = uncertain_log
     hand = log.column("hand")
     k = int(np.argmax(hand < 0.9))
@@ -175,7 +179,7 @@ def test_behaviour_a_viewpoints_reduce_uncertainty_before_grasp(uncertain_log):
     baseline = math.degrees(math.acos(np.clip(ray[0] @ ray[far][-1], -1, 1)))
     assert baseline > 10.0, f"the viewpoint changed by only {baseline:.1f} deg before the grasp"
     labels = log.path_labels
-    info = [i for i, p in enumerate(labels) if "Sigma_drawer → p_grasped" in p]
+    info = [i for i, p in enumerate(labels) if E.behaviour(p) == "view change"]
     n0 = np.asarray(log.ticks[0]["norms"])
     assert n0[info].max() > 0.05 * n0.max(), "the information path's gradient is alive"
 
@@ -191,7 +195,9 @@ def test_behaviour_d_axis_error_shrinks_while_pulling(uncertain_log):
 
 
 def test_behaviour_e_recovers_after_heavy_disturbance(heavy_log):
-    """(e): the drawer is taken out of the hand: Sigma rises, the handle is seen again, re-grasped, opened."""
+    """(e): the drawer is taken out of the hand: Sigma rises, the handle is seen again, re-grasped,
+    opened; between the release and the re-grasp an information path (visibility or view
+    change) wins."""
     log = heavy_log
     assert log.success, log.reason
     dist = np.array([t["disturbance"] == "heavy" for t in log.ticks])
@@ -208,8 +214,8 @@ def test_behaviour_e_recovers_after_heavy_disturbance(heavy_log):
     # re-found by looking, not only by approaching the stale belief)
     k_re = k + int(np.argmax(~after))
     k_back = k_re + int(np.argmax(after[k_re - k:]))
-    won = [log.path_labels[int(p)] for p in log.column("path")[k_re:k_back] if p >= 0]
-    assert any("p_visible" in p or "Sigma_drawer" in p for p in won), "an information path won after the release"
+    won = [E.behaviour(log.path_labels[int(p)]) for p in log.column("path")[k_re:k_back] if p >= 0]
+    assert {"visibility", "view change"} & set(won), "an information path won after the release"
 
 
 def test_behaviour_b_brings_handle_back_into_view():

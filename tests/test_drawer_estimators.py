@@ -290,8 +290,8 @@ def test_kin_mean_gains_nothing_from_believing():
     """In a decision the joint estimate's *mean* must not depend on how certain the handle
     or the joint is (the posterior mean is a martingale): with a residual between handle
     belief and joint, d mean / d Sigma_drawer and d mean / d prev Sigma_kin are zero, while
-    the covariance still depends on Sigma_drawer (the information paths). The values are
-    the plain EKF update (core ``ekf_update``, the exact linear-Gaussian reference)."""
+    the covariance still depends on Sigma_drawer (the information paths). The forward
+    values are those of the plain EKF update (core ``ekf_update`` with the same noise)."""
     import jax
 
     from aicon_lite.core import Gaussian, ekf_update

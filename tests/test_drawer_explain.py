@@ -157,7 +157,7 @@ def test_potential_snapshots_follow_the_controllers_own_run(tmp_path):
         np.testing.assert_allclose(s["handle_est"], t["handle_est"], atol=1e-6)
         assert s["trace"] == pytest.approx(t["tr_sigma_drawer"], rel=1e-5)
         assert s["P"].shape == (3, 3) and (s["P"] >= 0).all()
-    for bad in ((0.4, 0.0), (1e6,), ()):
+    for bad in ((0.4, 0.0), (0.4, 0.4), (1e6,), ()):
         with pytest.raises(ValueError, match="moments"):
             E.potential_snapshots("nominal", seed=0, moments=bad, n=3)
     counts = potential_figure(str(tmp_path / "fig4.png"), "nominal", 0, (0.0,), n=3)

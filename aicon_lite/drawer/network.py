@@ -67,8 +67,10 @@ Estimation vs decision: the controller calls ``tick`` with ``real=1`` (the world
 measurements, full innovations); ``decide`` runs with ``real=0``: sensor innovations are
 zero (predicted measurements), covariances still shrink as the measurement model at the
 candidate pose says, and the grasp evidence is replaced by the predicted grasp quality.
-Innovations *between* components (x_ee -> x_drawer while grasped, x_drawer -> x_kin)
-are kept. Deviation from the paper: the authors' fig. 3 network differs in detail; the
+While grasped the handle moves with the commanded EE velocity (a prediction), and the
+x_drawer -> x_kin update keeps its innovation, with a gain that does not vary with the
+covariances (so the paths ``Sigma_drawer -> x_kin`` and ``Sigma_kin => x_kin``, 40 of the
+152, are zero by construction; the path set is structural). Deviation from the paper: the authors' fig. 3 network differs in detail; the
 expected-grasp kernel and the nominal pull in the unrolled tick are our choices.
 """
 from __future__ import annotations

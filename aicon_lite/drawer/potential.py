@@ -51,9 +51,9 @@ def field_at(ctrl, obs, xs, zs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def snapshots(condition: str = "uncertain", seed: int = 0, moments=(0.0, 2.0, 6.0),
               half: float = 0.25, n: int = 11, controller=None) -> list[dict]:
     """Run AICON and, at each moment (s), sample the steepest descent direction on an xz grid
-    around the handle estimate (:func:`field_at`). The run is the controller's own: one
-    estimation tick per observation, and the decision taken at a moment is the one executed
-    next. Each snapshot: ``t``, grid ``xs``, ``zs``, winning path ``P``, unit direction
+    around the handle estimate (:func:`field_at`), at the first control tick at or after
+    each moment. The run is the controller's own: one estimation tick per observation, and
+    the decision taken at a moment is the one executed next. Each snapshot: ``t``, grid ``xs``, ``zs``, winning path ``P``, unit direction
     ``U``, ``W``, ``handle_est``, ``true_handle`` (for the figure only), ``ee``, ``trace``."""
     from .controller import AiconController, prior_belief
     from .env import DrawerEnv
@@ -61,15 +61,15 @@ def snapshots(condition: str = "uncertain", seed: int = 0, moments=(0.0, 2.0, 6.
 
     sc, target = get_condition(condition)
     moments = [float(m) for m in moments]
-    if not moments or any(not 0.0 <= m <= sc.time_limit for m in moments) or moments != sorted(moments):
-        raise ValueError(f"moments must be increasing times in [0, {sc.time_limit:g}] s; got {moments}")
+    if not moments or any(not 0.0 <= m <= sc.time_limit for m in moments) or moments != sorted(set(moments)):
+        raise ValueError(f"moments must be strictly increasing times in [0, {sc.time_limit:g}] s; got {moments}")
     env = DrawerEnv(sc, seed=seed)
     obs, info = env.reset(seed, sc)
     ctrl = controller or AiconController(target=target)
     ctrl.reset(obs, prior_belief(sc, info))
     out = []
     try:
-        for tm in moments:
+        for i, tm in enumerate(moments):
             while True:  # bounded: obs.t grows by one tick per pass and tm <= the time limit
                 d = ctrl.step(obs)
                 if d.stop:
@@ -84,7 +84,8 @@ def snapshots(condition: str = "uncertain", seed: int = 0, moments=(0.0, 2.0, 6.
             out.append(dict(t=float(obs.t), xs=xs, zs=zs, P=P, U=U, W=W, handle_est=c,
                             true_handle=np.asarray(info.handle_pos, float), ee=np.asarray(obs.ee_pos, float),
                             trace=float(np.trace(np.asarray(ctrl.state["Sigma_drawer"])))))
-            obs, info = env.step(d.a_ee, d.a_hand)
+            if i + 1 < len(moments):  # the decision at this moment is executed next
+                obs, info = env.step(d.a_ee, d.a_hand)
     finally:
         env.close()
     return out
