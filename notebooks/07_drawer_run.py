@@ -154,7 +154,7 @@ plt.show()
 
 # %%
 for s in snaps:
-    beh = sorted({"sum" if p < 0 else E.behaviour(labels[p]) for p in s["P"].ravel()})
+    beh = sorted(set(E.grid_behaviours(s["P"], labels).ravel()))
     print(f"t = {s['t']:.1f} s: behaviours on the grid: {', '.join(beh)}")
 
 # %% [markdown]

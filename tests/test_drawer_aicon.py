@@ -302,11 +302,11 @@ def test_reduced_ablation_drops_exactly_the_viewpoint_paths():
     frozen = {("p_visible", "w_cam"), ("Sigma_drawer", "p_grasped"), ("Sigma_drawer", "x_kin"),
               ("Sigma_drawer", "Sigma_kin")}
     kept = []
-    for label, e in zip(c.path_labels(), en):
-        nodes = label.replace(" ⇒ ", " → ").split(" → ")
-        assert bool(e) == frozen.isdisjoint(zip(nodes[:-1], nodes[1:])), label
+    for path, e in zip(c.paths, en):
+        names = [q for q, _ in path.nodes]
+        assert bool(e) == frozen.isdisjoint(zip(names[:-1], names[1:])), path.label()
         if e:
-            kept.append(label)
+            kept.append(path.label())
     for path in ("a_ee → x_ee → p_grasped → w_grasp ⇒ x_kin → g",        # approach
                  "a_hand → x_hand → p_grasped → w_grasp ⇒ x_kin → g",    # grasp
                  "a_ee → x_drawer ⇒ x_drawer → x_kin → g"):             # pull

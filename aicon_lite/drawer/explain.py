@@ -471,11 +471,15 @@ def potential_snapshots(condition: str = "uncertain", seed: int = 0, moments=(0.
     return snapshots(condition, seed, moments, half, n, controller)
 
 
+def grid_behaviours(P: np.ndarray, labels) -> np.ndarray:
+    """The behaviour of each grid point's winning path (``P``: path indices, -1 = the sum ablation)."""
+    return np.array([["sum" if p < 0 else behaviour(labels[p]) for p in row] for row in np.atleast_2d(P)])
+
+
 def draw_potential(snap: dict, labels, ax, legend: bool = True):
     """One fig. 4 panel: arrows of the steepest EE direction in xz, coloured by the winning path's behaviour."""
     X, Z = np.meshgrid(snap["xs"], snap["zs"])
-    P = snap["P"]
-    beh = np.array([["sum" if p < 0 else behaviour(labels[p]) for p in row] for row in P])
+    beh = grid_behaviours(snap["P"], labels)
     for b in (*BEHAVIOURS, "sum"):
         m = beh == b
         if m.any():

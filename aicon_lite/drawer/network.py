@@ -70,8 +70,9 @@ candidate pose says, and the grasp evidence is replaced by the predicted grasp q
 While grasped the handle moves with the commanded EE velocity (a prediction), and the
 x_drawer -> x_kin update keeps its innovation, with a gain that does not vary with the
 covariances (so the paths ``Sigma_drawer -> x_kin`` and ``Sigma_kin => x_kin``, 40 of the
-152, are zero by construction; the path set is structural). Deviation from the paper: the authors' fig. 3 network differs in detail; the
-expected-grasp kernel and the nominal pull in the unrolled tick are our choices.
+152, are zero by construction; the path set is structural). Deviation from the paper: the
+authors' fig. 3 network differs in detail; the expected-grasp kernel and the nominal pull
+in the unrolled tick are our choices.
 """
 from __future__ import annotations
 

@@ -53,8 +53,9 @@ def snapshots(condition: str = "uncertain", seed: int = 0, moments=(0.0, 2.0, 6.
     """Run AICON and, at each moment (s), sample the steepest descent direction on an xz grid
     around the handle estimate (:func:`field_at`), at the first control tick at or after
     each moment. The run is the controller's own: one estimation tick per observation, and
-    the decision taken at a moment is the one executed next. Each snapshot: ``t``, grid ``xs``, ``zs``, winning path ``P``, unit direction
-    ``U``, ``W``, ``handle_est``, ``true_handle`` (for the figure only), ``ee``, ``trace``."""
+    the decision taken at a moment is the one executed next. Each snapshot: ``t``, grid
+    ``xs``, ``zs``, winning path ``P``, unit direction ``U``, ``W``, ``handle_est``,
+    ``true_handle`` (for the figure only), ``ee``, ``trace``."""
     from .controller import AiconController, prior_belief
     from .env import DrawerEnv
     from .experiments import condition as get_condition
@@ -98,7 +99,7 @@ def potential_figure(out_png: str, condition: str = "uncertain", seed: int = 0, 
     import matplotlib.pyplot as plt  # no backend switch: callers (CLI, notebooks) choose it
 
     from .controller import decider
-    from .explain import behaviour, draw_potential
+    from .explain import draw_potential, grid_behaviours
 
     labels = decider()[0].path_labels()
     snaps = snapshots(condition, seed, moments, half, n)
@@ -108,7 +109,7 @@ def potential_figure(out_png: str, condition: str = "uncertain", seed: int = 0, 
     fig.tight_layout()
     fig.savefig(out_png, dpi=90)
     plt.close(fig)
-    return [{"t": s["t"], "behaviours": dict(Counter("sum" if p < 0 else behaviour(labels[p]) for p in s["P"].ravel()))}
+    return [{"t": s["t"], "behaviours": dict(Counter(grid_behaviours(s["P"], labels).ravel().tolist()))}
             for s in snaps]
 
 
