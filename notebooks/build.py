@@ -14,6 +14,7 @@ stripped so the committed .ipynb stays reviewable. A ``NN_*.py`` without an
 from __future__ import annotations
 
 import argparse
+import hashlib
 import os
 import sys
 import time
@@ -59,6 +60,29 @@ def strip(nb):
     return nb
 
 
+def stable_ids(nb, old=None):
+    """Give every cell an id that survives a rebuild, so that diffs show only real changes.
+
+    A cell whose (type, source) is in the committed notebook ``old`` keeps that cell's id
+    (first unused match, in order); a new or edited cell gets the first 8 hex digits of the
+    SHA-1 of its type and source (jupytext would draw a random id on every read).
+    """
+    pool: dict = {}
+    for c in (old.cells if old is not None else []):
+        pool.setdefault((c.cell_type, c.source.strip()), []).append(c.get("id"))
+    used: set = set()
+    for c in nb.cells:
+        key = (c.cell_type, c.source.strip())
+        ids = [i for i in pool.get(key, []) if i and i not in used]
+        cid = ids[0] if ids else hashlib.sha1(f"{key[0]}\n{key[1]}".encode()).hexdigest()[:8]
+        n = 1
+        while cid in used:  # identical new cells: a suffix
+            cid, n = f"{cid[:8]}-{n}", n + 1
+        c["id"] = cid
+        used.add(cid)
+    return nb
+
+
 def build(py: Path, timeout: int = 600) -> float:
     from nbclient import NotebookClient
 
@@ -68,7 +92,9 @@ def build(py: Path, timeout: int = 600) -> float:
     t = time.perf_counter()
     NotebookClient(nb, timeout=timeout, kernel_name="python3", resources={"metadata": {"path": str(py.parent)}}).execute()
     dt = time.perf_counter() - t
-    nbformat.write(strip(nb), py.with_suffix(".ipynb"))
+    out = py.with_suffix(".ipynb")
+    old = nbformat.read(out, as_version=4) if out.exists() else None
+    nbformat.write(stable_ids(strip(nb), old), out)
     return dt
 
 

@@ -43,6 +43,25 @@ def test_series_is_not_empty_and_pairs_agree():
     assert build.check() == []
 
 
+def test_rebuild_keeps_cell_ids():
+    """A rebuild reuses the committed ids of unchanged cells; new cells get content ids."""
+    import jupytext
+    import nbformat
+
+    py = NB / "00_overview.py"
+    old = nbformat.read(py.with_suffix(".ipynb"), as_version=4)
+    fresh = jupytext.read(py)  # random ids
+    ids = [c["id"] for c in build.stable_ids(fresh, old).cells]
+    assert ids == [c["id"] for c in old.cells]
+    fresh.cells.insert(1, nbformat.v4.new_markdown_cell("a new cell"))
+    fresh.cells.append(nbformat.v4.new_markdown_cell("a new cell"))
+    again = [c["id"] for c in build.stable_ids(fresh, old).cells]
+    assert again[0] == ids[0] and again[2:-1] == ids[1:]
+    assert again[1] != again[-1] and len(set(again)) == len(again)
+    assert build.stable_ids(jupytext.read(py), None).cells[0]["id"] == build.stable_ids(jupytext.read(py)).cells[0]["id"]
+    nbformat.validate(build.stable_ids(fresh, old))
+
+
 def test_placeholders_are_marked():
     for py in build.placeholders():
         assert "PLACEHOLDER" in py.read_text(), f"{py.name} has no .ipynb and is not marked as a placeholder"
