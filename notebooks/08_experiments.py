@@ -189,7 +189,74 @@ print(summary_table(abl))
 # jerk falls in the 5–9 % of ticks around a switch between the EE twist and the hand
 # (nominal and open-10, seeds 0–2), where the EE command stops or restarts at the speed
 # cap; the sum moves both groups at once and changes direction gradually. The paper reports the opposite for its sum; we
-# report what we measure.
+# report what we measure. The next cells let you see it.
+#
+# ### Where the steepest rule's jerk comes from
+#
+# One nominal run of each rule, every tick logged. `jerk_sources` charges each step of
+# the EE command to what caused it: the hand starting or stopping (under eq. 4 the hand
+# and the EE twist are separate candidates, so the EE stands still while the hand
+# moves), another path winning, or neither.
+
+# %%
+from aicon_lite.drawer.experiments import condition, run_episode
+from aicon_lite.drawer.network import HAND_RATE
+from aicon_lite.drawer.runlog import jerk_sources
+
+HAND_MIN = 0.1 * HAND_RATE  # 1/s: the hand "moves" at 10 % of its rate cap or more (jerk_sources' default)
+
+JERK_SEEDS = [0] if FAST else [0, 1, 2]
+nominal_sc, nominal_target = condition("nominal")
+jerk_runs = {(c, s): run_episode(c, nominal_sc, seed=s, target=nominal_target)
+             for c in ("aicon", "aicon-sum") for s in JERK_SEEDS}
+
+
+def sources(log):
+    return jerk_sources(*([tk[k] for tk in log.ticks] for k in ("t", "a_ee", "a_hand", "path")))
+
+
+for (c, s), log in jerk_runs.items():
+    j = sources(log)
+    print(f"{c:10s} seed {s}: jerk rms {j['jerk_rms']:5.1f} m/s³ | hand starts/stops {j['hand_switches']:2d} "
+          f"({100 * j['ticks_hand_switch']:.0f} % of ticks) carry {100 * j['share_hand_switch']:.0f} % of the "
+          f"squared jerk | path switches {j['path_switches']:2d} carry {100 * j['share_path_switch']:.0f} % "
+          f"| between switches: {j['jerk_rms_rest']:4.1f} m/s³")
+
+# %% [markdown]
+# The EE command's speed over the run, with the ticks in which the hand moves (at 10 % of
+# its rate cap or more, as `jerk_sources` counts it) shaded:
+
+# %%
+fig, axes = plt.subplots(2, 2, figsize=(12, 5), sharey=True, gridspec_kw={"width_ratios": [2, 1]})
+first_hand = None
+for row, c in zip(axes, ("aicon", "aicon-sum")):
+    log = jerk_runs[(c, JERK_SEEDS[0])]
+    t, hand = log.column("t"), log.column("a_hand")
+    speed = [sum(x * x for x in tk["a_ee"][:3]) ** 0.5 for tk in log.ticks]
+    moving = abs(hand) >= HAND_MIN
+    first_hand = t[moving.argmax()] if first_hand is None else first_hand  # zoom on aicon's first hand move
+    for ax in row:
+        ax.plot(t, speed, lw=1.0, color="tab:blue", marker="." if ax is row[1] else None, ms=3)
+        ax.fill_between(t, 0, 0.065, where=moving, color="tab:orange", alpha=0.3, step="mid", label="hand moves")
+    row[0].set_ylabel("EE command (m/s)")
+    row[0].set_title(f"{c}, nominal seed {JERK_SEEDS[0]}", fontsize=10)
+    row[1].set_title("zoom: the grasp", fontsize=10)
+    row[1].legend(loc="lower right", fontsize=8)
+for ax in axes[:, 1]:
+    ax.set_xlim(first_hand - 0.4, first_hand + 1.6)
+for ax in axes[1]:
+    ax.set_xlabel("time (s)")
+fig.tight_layout()
+plt.show()
+
+# %% [markdown]
+# Under the steepest rule the hand and the EE take turns near the grasp: each turn stops
+# the EE command from the speed cap (0.06 m/s) to zero in one 40 ms tick and restarts it,
+# and those few ticks carry most of the squared jerk. The sum moves the hand while the
+# EE keeps going (and, blending all paths, it also closes the hand a few per cent during
+# the approach). A conflict of path gradients, the paper's reason for a jerky sum,
+# would show as direction changes of the sum's command; here its paths rarely disagree
+# (`cos(steepest, sum) < 0.9` in 2–9 % of the sum's ticks in the fig. 6 table above).
 #
 # ## Ablations where information is needed
 #

@@ -137,12 +137,56 @@ def test_motion_metrics_use_every_tick_not_the_thinned_log():
     full = run_episode("aicon", sc, seed=3, time_limit=2.0)
     thin = run_episode("aicon", sc, seed=3, time_limit=2.0, log_every=10)
     assert len(thin.ticks) < len(full.ticks) // 5
-    ref = motion_metrics([t["t"] for t in full.ticks], [t["ee"][:3] for t in full.ticks], [t["a_ee"] for t in full.ticks])
-    for key in ("path_length", "jerk_rms", "accel_rms"):
+    col = {k: [t[k] for t in full.ticks] for k in ("t", "a_ee", "a_hand", "path")}
+    ref = motion_metrics(col["t"], [t["ee"][:3] for t in full.ticks], col["a_ee"], col["a_hand"], col["path"])
+    for key in ("path_length", "jerk_rms", "accel_rms", "jerk_rms_rest", "jerk_share_hand"):
         assert thin.summary()[key] == pytest.approx(full.summary()[key], rel=1e-9)
         assert full.summary()[key] == pytest.approx(ref[key], rel=1e-4)   # the log rounds to 6 digits
     assert full.summary()["path_length"] > 0.05
     assert 0.0 <= full.summary()["align_sum_below_0.9"] <= 1.0 and -1.0 <= full.summary()["align_sum_median"] <= 1.0
+
+
+def test_jerk_sources_charge_each_command_step_to_its_switch(nominal_log):
+    """``jerk_sources`` against a tick-by-tick reference: a second difference centred on
+    tick c is charged to a hand switch if the hand starts or stops between c-1 and c or
+    between c and c+1, else to a path switch if the path changes there."""
+    from aicon_lite.drawer.runlog import jerk_sources
+
+    rng = np.random.default_rng(0)
+    T, dt = 200, 0.04
+    t = np.arange(T) * dt
+    hand = np.zeros(T)
+    hand[40:45] = hand[90:93] = 1.0            # the hand moves: the EE command stops
+    hand[100:120] = 0.01                       # a slow drift of the hand is not a switch
+    path = np.where(t < 5.0, 3, 7)
+    v = np.tile([0.06, 0.0, 0.0], (T, 1)) + 1e-4 * rng.standard_normal((T, 3))
+    v[hand == 1.0] = 0.0
+    v[path == 7] = [0.0, -0.06, 0.0]
+    out = jerk_sources(t, v, hand, path)
+    j2 = ((v[2:] - 2 * v[1:-1] + v[:-2]) / dt ** 2) ** 2
+    ref, rest = np.zeros(3), []
+    for c in range(1, T - 1):
+        h = hand >= 0.2
+        if h[c - 1] != h[c] or h[c] != h[c + 1]:
+            ref[0] += j2[c - 1].sum()
+        elif path[c - 1] != path[c] or path[c] != path[c + 1]:
+            ref[1] += j2[c - 1].sum()
+        else:
+            ref[2] += j2[c - 1].sum()
+            rest.append(j2[c - 1].sum())
+    ref /= ref.sum()
+    assert out["jerk_rms_rest"] == pytest.approx(np.sqrt(np.mean(rest)))
+    assert [out["share_hand_switch"], out["share_path_switch"], out["share_rest"]] == pytest.approx(ref, abs=1e-12)
+    assert out["hand_switches"] == 4 and out["path_switches"] == 1
+    assert out["share_hand_switch"] > 0.6 and out["share_rest"] < 1e-3
+    assert out["jerk_rms"] == pytest.approx(np.sqrt(j2.sum(axis=1).mean()))
+    with pytest.raises(ValueError, match="at least 3 ticks"):
+        jerk_sources(t[:2], v[:2], hand[:2], path[:2])
+    # on a real run (every tick logged) it gives the run's own jerk metric
+    col = {k: [tk[k] for tk in nominal_log.ticks] for k in ("t", "a_ee", "a_hand", "path")}
+    real = jerk_sources(col["t"], col["a_ee"], col["a_hand"], col["path"])
+    assert real["jerk_rms"] == pytest.approx(nominal_log.summary()["jerk_rms"], rel=1e-3)
+    assert real["hand_switches"] >= 2  # at least: the hand closes, and stops
 
 
 @pytest.fixture(scope="module")

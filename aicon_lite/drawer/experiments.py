@@ -103,7 +103,8 @@ def run_episode(controller: str, scenario, seed: int = 0, *, video: str | None =
     settled_since = None
     reason = f"time limit {limit:.0f} s reached"
     t0 = time.perf_counter()
-    motion = ([], [], [])  # every tick's t, EE position, EE command (for the metrics; the log may be thinned)
+    motion = ([], [], [], [], [])  # every tick's t, EE position, EE and hand command, path (for the metrics;
+    # the log may be thinned)
     align = []             # every tick's cos(steepest, sum) (AICON controllers)
     try:
         for k in range(int(round(limit / env.dt))):
@@ -111,7 +112,7 @@ def run_episode(controller: str, scenario, seed: int = 0, *, video: str | None =
             if d.stop:
                 reason = d.stop
                 break
-            for m, x in zip(motion, (obs.t, obs.ee_pos, d.a_ee)):
+            for m, x in zip(motion, (obs.t, obs.ee_pos, d.a_ee, d.a_hand, d.path)):
                 m.append(np.array(x, float))
             if "align_sum" in (getattr(d, "extra", None) or {}):
                 align.append(d.extra["align_sum"])
@@ -231,17 +232,22 @@ def summary_table(rows) -> str:
     for r in rows:
         groups.setdefault((r["controller"], r["condition"]), []).append(r)
     lines = ["| controller | condition | N | success | 95% CI (Wilson) | mean time s | path m | jerk rms "
-             "| cos(steepest, sum) < 0.9 |", "|---|---|---|---|---|---|---|---|---|"]
+             "| jerk² at hand starts/stops | jerk rms between switches | cos(steepest, sum) < 0.9 |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for (c, cond), rs in sorted(groups.items()):
         k = sum(r["success"] for r in rs)
         lo, hi = wilson(k, len(rs))
         t = np.mean([r["t_end"] for r in rs])
         pl = np.mean([r.get("path_length", np.nan) for r in rs])
         j = np.mean([r.get("jerk_rms", np.nan) for r in rs])
+        jh = [r["jerk_share_hand"] for r in rs if "jerk_share_hand" in r]
+        jh = f"{np.mean(jh):.0%}" if jh else "-"
+        jr = [r["jerk_rms_rest"] for r in rs if "jerk_rms_rest" in r]
+        jr = f"{np.mean(jr):.2f}" if jr else "-"
         al = [r["align_sum_below_0.9"] for r in rs if "align_sum_below_0.9" in r]
         al = f"{np.mean(al):.1%} of ticks" if al else "-"
         lines.append(f"| {c} | {cond} | {len(rs)} | {k / len(rs):.0%} | [{lo:.2f}, {hi:.2f}] | {t:.1f} | {pl:.2f} "
-                     f"| {j:.2f} | {al} |")
+                     f"| {j:.2f} | {jh} | {jr} | {al} |")
     fails = [r for r in rows if not r["success"]]
     if fails:
         lines.append("")
