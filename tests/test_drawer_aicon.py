@@ -182,6 +182,8 @@ def test_jerk_sources_charge_each_command_step_to_its_switch(nominal_log):
     assert out["jerk_rms"] == pytest.approx(np.sqrt(j2.sum(axis=1).mean()))
     with pytest.raises(ValueError, match="at least 3 ticks"):
         jerk_sources(t[:2], v[:2], hand[:2], path[:2])
+    with pytest.raises(ValueError, match="alike"):
+        jerk_sources(t, v, hand[:-1], path)
     # on a real run (every tick logged) it gives the run's own jerk metric
     col = {k: [tk[k] for tk in nominal_log.ticks] for k in ("t", "a_ee", "a_hand", "path")}
     real = jerk_sources(col["t"], col["a_ee"], col["a_hand"], col["path"])

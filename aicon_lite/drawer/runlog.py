@@ -58,25 +58,29 @@ def jerk_sources(t, a_ee, a_hand, path, hand_min: float | None = None) -> dict:
 
     A *hand switch* is a tick at which the hand starts or stops moving (``|a_hand|``, in
     1/s, crosses ``hand_min``: by default 10 % of the hand's rate cap, so that the sum's
-    slow drift of the hand during the approach does not count); under eq. 4 with one candidate per tick that is where the EE command
-    stops or restarts, since the hand and the EE twist are separate candidates. A *path
-    switch* is a change of the winning path while the hand does not switch. A step of the
-    command between ticks ``s`` and ``s+1`` shows in the second differences centred on
-    ``s`` and ``s+1``; those are the ticks charged to it. Returns the jerk rms (m/s^3), the
-    shares of the squared jerk charged to hand switches, to path switches and to the
-    rest (they sum to 1), the jerk rms over the rest's ticks alone (the smoothness of the
-    command between switches), the numbers of switches and the share of ticks in each class.
+    slow drift of the hand during the approach does not count). Under eq. 4 with one
+    candidate per tick, that is where the EE command stops or restarts: the hand and the
+    EE twist are separate candidates. A *path switch* is a change of the winning path
+    while the hand does not switch. A step of the command between ticks ``s`` and ``s+1``
+    shows in the second differences centred on ``s`` and ``s+1``; those are the ticks
+    charged to it.
+
+    Returns the jerk rms (m/s^3); the shares of the squared jerk charged to hand switches,
+    to path switches and to the rest (they sum to 1); the jerk rms over the rest's ticks
+    alone (how smooth the command is between switches); the numbers of switches; and the
+    share of ticks in each class.
     """
     v = np.asarray(a_ee, float).reshape(len(a_ee), -1)[:, :3]
-    if len(v) < 3:
-        raise ValueError(f"jerk_sources needs at least 3 ticks, got {len(v)}")
+    moving_cmd, p = np.asarray(a_hand, float).ravel(), np.asarray(path).ravel()
+    if len(v) < 3 or not len(v) == len(moving_cmd) == len(p) == len(t):
+        raise ValueError(f"jerk_sources needs at least 3 ticks of t, a_ee, a_hand and path alike, got "
+                         f"{len(t)}, {len(v)}, {len(moving_cmd)}, {len(p)}")
     dt = float(np.diff(np.asarray(t, float)).mean())
     j2 = ((np.diff(v, n=2, axis=0) / dt ** 2) ** 2).sum(axis=1)  # centred on ticks 1 .. T-2
     if hand_min is None:
         from .network import HAND_RATE
         hand_min = 0.1 * HAND_RATE
-    moving = np.abs(np.asarray(a_hand, float).ravel()) >= hand_min
-    p = np.asarray(path).ravel()
+    moving = np.abs(moving_cmd) >= hand_min
     hand_sw = np.flatnonzero(moving[1:] != moving[:-1])             # between s and s+1
     path_sw = np.flatnonzero(p[1:] != p[:-1])
     charged = np.zeros((2, len(v)), bool)
@@ -84,12 +88,13 @@ def jerk_sources(t, a_ee, a_hand, path, hand_min: float | None = None) -> dict:
         charged[row, sw] = charged[row, sw + 1] = True
     charged = charged[:, 1:-1]                                      # align with j2's centres
     charged[1] &= ~charged[0]
+    rest = ~(charged[0] | charged[1])
     total = float(j2.sum())
     share = [float(j2[c].sum()) / total if total > 0 else 0.0 for c in charged]
-    rest = ~(charged[0] | charged[1])
-    return {"jerk_rms": float(np.sqrt(j2.mean())), "jerk_rms_rest": float(np.sqrt(j2[rest].mean())) if rest.any() else 0.0,
-            "share_hand_switch": share[0],
-            "share_path_switch": share[1], "share_rest": max(0.0, 1.0 - share[0] - share[1]),
+    return {"jerk_rms": float(np.sqrt(j2.mean())),
+            "jerk_rms_rest": float(np.sqrt(j2[rest].mean())) if rest.any() else 0.0,
+            "share_hand_switch": share[0], "share_path_switch": share[1],
+            "share_rest": max(0.0, 1.0 - share[0] - share[1]),
             "hand_switches": int(len(hand_sw)), "path_switches": int(len(np.setdiff1d(path_sw, hand_sw))),
             "ticks_hand_switch": float(charged[0].mean()), "ticks_path_switch": float(charged[1].mean())}
 
