@@ -255,8 +255,18 @@ plt.show()
 # and those few ticks carry most of the squared jerk. The sum moves the hand while the
 # EE keeps going (and, blending all paths, it also closes the hand a few per cent during
 # the approach). A conflict of path gradients, the paper's reason for a jerky sum,
-# would show as direction changes of the sum's command; here its paths rarely disagree
-# (`cos(steepest, sum) < 0.9` in 2–9 % of the sum's ticks in the fig. 6 table above).
+# would show as direction changes of the sum's command between switches; here its paths
+# rarely disagree (`cos(steepest, sum) < 0.9` in 2–9 % of the sum's ticks in the fig. 6
+# table above).
+#
+# Every trial logs both parts (the summary tables' columns "jerk² at hand starts/stops"
+# and "jerk rms between switches"). Over the committed results: the hand's starts and
+# stops carry 51–68 % of the steepest rule's squared jerk in every cell of figs. 5, 6 and
+# fig6-info (0–4 % of the sum's, 40 % in task-close); between switches the steepest rule
+# is the smoother one on average in every cell (7.8–10.2 against 8.4–11.3 m/s³), in 239
+# of the 320 paired trials (start-right: only 9 of 20). The sum's lower total jerk here
+# comes from the turns that eq. 4 makes the hand and the EE take; between those turns,
+# summing is the (slightly) jerkier rule.
 #
 # ## Ablations where information is needed
 #
