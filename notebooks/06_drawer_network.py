@@ -219,9 +219,13 @@ for s in (0.0, 0.01, 0.05):
 # handle. That is the second active interconnection.
 #
 # Lesson 2 makes `Σ_drawer` a regime input of `p_grasped`: the belief's uncertainty
-# switches how much a grasp attempt is worth now. It is one of the joint estimator's too
-# (how much the handle belief informs `x_kin`, and through `Σ_kin` the goal's variance
-# term). The `reduced` ablation freezes `Σ_drawer` in these readers together with
+# switches how much a grasp attempt is worth now. It is one of the joint covariance's
+# too (how much the handle belief informs the kinematics: through `Σ_kin` the goal's
+# variance term). The joint *mean* `x_kin` reads `Σ_drawer` as well (its gate and gain)
+# but takes no gradient through it: the expected posterior mean cannot depend on how
+# informative a measurement will be, so a decision values information only through
+# covariances and the grasp quality, and there `Σ_drawer` is no regime input. The
+# `reduced` ablation freezes `Σ_drawer` in `p_grasped` and `Σ_kin` together with
 # `p_visible` in `w_cam`; what remains are the approach, grasp and pull paths, with no
 # behaviour that changes the viewpoint for information.
 

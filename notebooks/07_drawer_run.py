@@ -193,7 +193,7 @@ print("disturbance happened:", any(t.get("disturbance") for t in heavy.ticks),
 #
 # Toggle the active interconnections between active and passive (`w_cam`: camera →
 # handle, regime `p_visible`; `w_grasp`: EE → handle and joint, regime `p_grasped`;
-# `p_grasped`, `x_kin`, `Sigma_kin`: the readers of the handle's uncertainty, regime
+# `p_grasped`, `Sigma_kin`: the readers of the handle's uncertainty, regime
 # `Sigma_drawer`), switch steepest / sum, and change the handle prior's σ (the mean is one σ
 # off; 0.10 m is the *uncertain* scenario's prior, 0.01 m about the nominal one) and the
 # detector's pixel noise.
@@ -201,7 +201,7 @@ print("disturbance happened:", any(t.get("disturbance") for t in heavy.ticks),
 #
 # - prior σ 0.10 m: `trace Σ` falls on the way in, long before the grasp;
 # - `w_grasp` passive: no path runs through `p_grasped` any more — no approach, no grasp;
-# - `w_cam`, `p_grasped`, `x_kin` and `Sigma_kin` passive: the `reduced` ablation of
+# - `w_cam`, `p_grasped` and `Sigma_kin` passive: the `reduced` ablation of
 #   notebook 08 — no view change for information, no visibility behaviour;
 # - `sum`: all path gradients at once — smooth here, and usually fine; it fails where
 #   paths conflict, e.g. after a heavy disturbance it re-grasps before the handle is

@@ -117,7 +117,7 @@ def test_drawer_panel_reruns_on_every_change():
 
     panel = drawer_panel(time_limit=2.0)
     assert list(panel.toggles) == active_interconnections(panel.compiled) == \
-        ["w_cam", "p_grasped", "w_grasp", "x_kin", "Sigma_kin"]
+        ["w_cam", "p_grasped", "w_grasp", "Sigma_kin"]
     panel.show()
     assert panel.text.startswith("steepest, passive=[], prior σ = 1 cm")
     panel.toggles["w_grasp"].value = False

@@ -24,7 +24,8 @@ Quantities (per tick ``t``; ``prev`` = tick ``t-1``)::
                             evidence; a missed grasp / a blocked open hand truncate the
                             belief beyond the fingertips / behind the grasp point)
                 x_kin, Sigma_kin <- prev both, x_drawer, Sigma_drawer, w_grasp, prev w_grasp
-                            regime (Sigma_drawer)
+                            regime (Sigma_drawer) of Sigma_kin only (x_kin takes no
+                            gradient through it: no gain from believing)
                             (phi, theta, q, p): handle = p + q * axis(phi, theta); q, phi,
                             theta get process noise while grasped, p while not)
     connections p_visible <- x_ee, prev x_drawer          (handle angle vs field of view)
@@ -60,8 +61,8 @@ How gradients arise (§V-B), all in one differentiable tick unrolled over K=2:
   goal only through covariances and the grasp quality, never by "believing harder".
 * **visibility**: ``a_ee -> x_ee -> p_visible -> w_cam -> Sigma_drawer ...`` turns the
   camera back to the handle (behaviour b). Making ``w_cam`` passive deletes it; the
-  ``reduced`` ablation (:data:`REDUCED`) also freezes Sigma_drawer where it is read, which
-  deletes the uncertainty-reduction paths.
+  ``reduced`` ablation (:data:`REDUCED`) also freezes Sigma_drawer where p_grasped and
+  Sigma_kin read it, which deletes the uncertainty-reduction paths.
 
 Estimation vs decision: the controller calls ``tick`` with ``real=1`` (the world's
 measurements, full innovations); ``decide`` runs with ``real=0``: sensor innovations are
@@ -540,10 +541,13 @@ def declare(par: NetParams = NetParams()) -> Network:
                    doc="EE -> handle / kinematics interconnection weight")
     kin_inputs = (prev("x_kin"), prev("Sigma_kin"), "a_ee", "x_drawer", "Sigma_drawer", prev("w_grasp"),
                   "z_grip", "real")
-    # Sigma_drawer is a regime input of the joint estimator (it switches how much the handle
-    # belief informs the kinematics) and of p_grasped: the paths of behaviour a run through it
+    # Sigma_drawer is a regime input of the joint covariance (how much the handle belief
+    # informs the kinematics) and of p_grasped: the paths of behaviour a run through it. The
+    # joint *mean* reads it too (the gate and the gain), but takes no gradient through it
+    # (no gain from believing, _kin_update): with nothing to make passive, it is no regime
+    # input there, so the widgets offer no toggle that would change nothing.
     net.component("x_kin", lambda *a: _kin_update(*a)[0], inputs=kin_inputs, shape=(6,),
-                  regime=("Sigma_drawer",), doc="(phi, theta, q, p): axis, opening, closed handle position")
+                  doc="(phi, theta, q, p): axis, opening, closed handle position")
     net.component("Sigma_kin", lambda *a: _kin_update(*a)[1], inputs=kin_inputs, shape=(6, 6),
                   regime=("Sigma_drawer",), doc="kinematics covariance")
     net.goal("g", goal, inputs=("x_kin", "Sigma_kin", "target"), doc="E[(q - target)^2], target 0.20 m in the paper")
@@ -552,9 +556,10 @@ def declare(par: NetParams = NetParams()) -> Network:
 
 #: "reduced" ablation (fig. 6): the viewpoint interconnections are made passive (their regime
 #: inputs frozen): ``w_cam`` (p_visible: behaviour b) and the readers of the handle's
-#: uncertainty, ``p_grasped``, ``x_kin``, ``Sigma_kin`` (Sigma_drawer: the uncertainty-reduction
-#: paths, behaviour a). 46 of the 152 paths remain: approach, grasp and pull.
-REDUCED = ("w_cam", "p_grasped", "x_kin", "Sigma_kin")
+#: uncertainty, ``p_grasped`` and ``Sigma_kin`` (Sigma_drawer: the uncertainty-reduction
+#: paths, behaviour a). The paths left carry approach, grasp and pull; those of them that
+#: still pass Sigma_drawer enter the joint mean, whose gradient there is zero by construction.
+REDUCED = ("w_cam", "p_grasped", "Sigma_kin")
 
 
 @functools.lru_cache(maxsize=4)
