@@ -139,7 +139,7 @@ def test_motion_metrics_use_every_tick_not_the_thinned_log():
     assert len(thin.ticks) < len(full.ticks) // 5
     col = {k: [t[k] for t in full.ticks] for k in ("t", "a_ee", "a_hand", "path")}
     ref = motion_metrics(col["t"], [t["ee"][:3] for t in full.ticks], col["a_ee"], col["a_hand"], col["path"])
-    for key in ("path_length", "jerk_rms", "accel_rms", "jerk_rms_rest", "jerk_share_hand"):
+    for key in ("path_length", "jerk_rms", "accel_rms", "jerk_rms_off_hand", "jerk_share_hand", "jerk_share_path"):
         assert thin.summary()[key] == pytest.approx(full.summary()[key], rel=1e-9)
         assert full.summary()[key] == pytest.approx(ref[key], rel=1e-4)   # the log rounds to 6 digits
     assert full.summary()["path_length"] > 0.05
@@ -156,26 +156,31 @@ def test_jerk_sources_charge_each_command_step_to_its_switch(nominal_log):
     T, dt = 200, 0.04
     t = np.arange(T) * dt
     hand = np.zeros(T)
-    hand[40:45] = hand[90:93] = 1.0            # the hand moves: the EE command stops
+    hand[40:45] = 1.0                          # the hand moves: the EE command stops
+    hand[90:93] = -2.0                         # ... closing (negative rate) counts alike
     hand[100:120] = 0.01                       # a slow drift of the hand is not a switch
     path = np.where(t < 5.0, 3, 7)
+    path[40:45] = 9                            # the hand's path wins: hand and path switch together
     v = np.tile([0.06, 0.0, 0.0], (T, 1)) + 1e-4 * rng.standard_normal((T, 3))
-    v[hand == 1.0] = 0.0
+    v[np.abs(hand) >= 1.0] = 0.0
     v[path == 7] = [0.0, -0.06, 0.0]
     out = jerk_sources(t, v, hand, path)
     j2 = ((v[2:] - 2 * v[1:-1] + v[:-2]) / dt ** 2) ** 2
-    ref, rest = np.zeros(3), []
+    ref, rest, off_hand = np.zeros(3), [], []
     for c in range(1, T - 1):
-        h = hand >= 0.2
+        h = np.abs(hand) >= 0.2
         if h[c - 1] != h[c] or h[c] != h[c + 1]:
             ref[0] += j2[c - 1].sum()
-        elif path[c - 1] != path[c] or path[c] != path[c + 1]:
+            continue
+        off_hand.append(j2[c - 1].sum())
+        if path[c - 1] != path[c] or path[c] != path[c + 1]:
             ref[1] += j2[c - 1].sum()
         else:
             ref[2] += j2[c - 1].sum()
             rest.append(j2[c - 1].sum())
     ref /= ref.sum()
     assert out["jerk_rms_rest"] == pytest.approx(np.sqrt(np.mean(rest)))
+    assert out["jerk_rms_off_hand"] == pytest.approx(np.sqrt(np.mean(off_hand)))
     assert [out["share_hand_switch"], out["share_path_switch"], out["share_rest"]] == pytest.approx(ref, abs=1e-12)
     assert out["hand_switches"] == 4 and out["path_switches"] == 1
     assert out["share_hand_switch"] > 0.6 and out["share_rest"] < 1e-3
@@ -184,6 +189,12 @@ def test_jerk_sources_charge_each_command_step_to_its_switch(nominal_log):
         jerk_sources(t[:2], v[:2], hand[:2], path[:2])
     with pytest.raises(ValueError, match="alike"):
         jerk_sources(t, v, hand[:-1], path)
+    with pytest.raises(ValueError, match="alike"):
+        jerk_sources([], [], [], [])
+    with pytest.raises(ValueError, match="shape"):
+        jerk_sources(t, v[:, 0], hand, path)
+    flip = jerk_sources(t[:4], [[0, 0, 0], [1, 0, 0], [0, 0, 0], [1, 0, 0]], [0, 1, 0, 1], [0, 0, 0, 0])
+    assert flip["share_hand_switch"] == 1.0 and math.isnan(flip["jerk_rms_off_hand"])
     # on a real run (every tick logged) it gives the run's own jerk metric
     col = {k: [tk[k] for tk in nominal_log.ticks] for k in ("t", "a_ee", "a_hand", "path")}
     real = jerk_sources(col["t"], col["a_ee"], col["a_hand"], col["path"])

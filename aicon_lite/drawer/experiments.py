@@ -227,27 +227,31 @@ def evaluate(controllers, conditions, trials: int, seed: int = 0, out: str | Pat
     return rows
 
 
+def _cell(rows, key: str, fmt: str) -> str:
+    """Mean of a per-trial metric over the rows that have it (NaN-free), formatted; '-' if none."""
+    x = [r[key] for r in rows if r.get(key) is not None and np.isfinite(r[key])]
+    return fmt.format(float(np.mean(x))) if x else "-"
+
+
 def summary_table(rows) -> str:
     groups: dict = {}
     for r in rows:
         groups.setdefault((r["controller"], r["condition"]), []).append(r)
     lines = ["| controller | condition | N | success | 95% CI (Wilson) | mean time s | path m | jerk rms "
-             "| jerk² at hand starts/stops | jerk rms between switches | cos(steepest, sum) < 0.9 |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| jerk² at hand starts/stops | jerk² at path switches | jerk rms off hand starts/stops "
+             "| cos(steepest, sum) < 0.9 |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for (c, cond), rs in sorted(groups.items()):
         k = sum(r["success"] for r in rs)
         lo, hi = wilson(k, len(rs))
         t = np.mean([r["t_end"] for r in rs])
         pl = np.mean([r.get("path_length", np.nan) for r in rs])
         j = np.mean([r.get("jerk_rms", np.nan) for r in rs])
-        jh = [r["jerk_share_hand"] for r in rs if "jerk_share_hand" in r]
-        jh = f"{np.mean(jh):.0%}" if jh else "-"
-        jr = [r["jerk_rms_rest"] for r in rs if "jerk_rms_rest" in r]
-        jr = f"{np.mean(jr):.2f}" if jr else "-"
+        jh = _cell(rs, "jerk_share_hand", "{:.0%}")
+        jp, jr = _cell(rs, "jerk_share_path", "{:.0%}"), _cell(rs, "jerk_rms_off_hand", "{:.2f}")
         al = [r["align_sum_below_0.9"] for r in rs if "align_sum_below_0.9" in r]
         al = f"{np.mean(al):.1%} of ticks" if al else "-"
         lines.append(f"| {c} | {cond} | {len(rs)} | {k / len(rs):.0%} | [{lo:.2f}, {hi:.2f}] | {t:.1f} | {pl:.2f} "
-                     f"| {j:.2f} | {jh} | {jr} | {al} |")
+                     f"| {j:.2f} | {jh} | {jp} | {jr} | {al} |")
     fails = [r for r in rows if not r["success"]]
     if fails:
         lines.append("")

@@ -37,8 +37,8 @@ def motion_metrics(t, ee_pos, a_ee, a_hand=None, path=None) -> dict:
     m/s^3), from *every* control tick: ``t`` (T,), ``ee_pos`` (T, 3), ``a_ee`` (T, >= 3).
     (From a thinned log the differences would span several ticks and say little.) With
     the hand command ``a_hand`` (T,) and winning ``path`` (T,) also where the jerk comes
-    from (:func:`jerk_sources`): its share at the hand's starts and stops, and the jerk
-    rms between switches."""
+    from (:func:`jerk_sources`): its shares at the hand's starts and stops and at path
+    switches, and the jerk rms off the hand's starts and stops."""
     p = np.asarray(ee_pos, float)
     v = np.asarray(a_ee, float)[:, :3] if len(a_ee) else np.zeros((0, 3))
     dt = float(np.diff(t).mean()) if len(t) > 1 else 0.04
@@ -49,7 +49,8 @@ def motion_metrics(t, ee_pos, a_ee, a_hand=None, path=None) -> dict:
         out["accel_rms"] = float(np.sqrt(((np.diff(v, axis=0) / dt) ** 2).sum(axis=1).mean()))
         if a_hand is not None and path is not None:
             js = jerk_sources(t, a_ee, a_hand, path)
-            out.update(jerk_rms_rest=js["jerk_rms_rest"], jerk_share_hand=js["share_hand_switch"])
+            out.update(jerk_share_hand=js["share_hand_switch"], jerk_share_path=js["share_path_switch"],
+                       jerk_rms_off_hand=_f(js["jerk_rms_off_hand"]))  # NaN (no such tick) -> None in JSON
     return out
 
 
@@ -66,15 +67,19 @@ def jerk_sources(t, a_ee, a_hand, path, hand_min: float | None = None) -> dict:
     charged to it.
 
     Returns the jerk rms (m/s^3); the shares of the squared jerk charged to hand switches,
-    to path switches and to the rest (they sum to 1); the jerk rms over the rest's ticks
-    alone (how smooth the command is between switches); the numbers of switches; and the
-    share of ticks in each class.
+    to path switches and to the rest (they sum to 1); the jerk rms over the ticks not
+    charged to a hand switch (``jerk_rms_off_hand``: the fair comparison of the rules, as
+    the sum, descending one function, has no path switches) and over the rest alone; the
+    numbers of switches; and the share of ticks in each class. An rms over no ticks is NaN.
     """
-    v = np.asarray(a_ee, float).reshape(len(a_ee), -1)[:, :3]
     moving_cmd, p = np.asarray(a_hand, float).ravel(), np.asarray(path).ravel()
-    if len(v) < 3 or not len(v) == len(moving_cmd) == len(p) == len(t):
-        raise ValueError(f"jerk_sources needs at least 3 ticks of t, a_ee, a_hand and path alike, got "
-                         f"{len(t)}, {len(v)}, {len(moving_cmd)}, {len(p)}")
+    lengths = (len(t), len(a_ee), len(moving_cmd), len(p))
+    if lengths[0] < 3 or len(set(lengths)) > 1:
+        raise ValueError(f"jerk_sources needs at least 3 ticks of t, a_ee, a_hand and path alike, got {lengths}")
+    v = np.asarray(a_ee, float)
+    if v.ndim != 2 or v.shape[1] < 3:
+        raise ValueError(f"jerk_sources needs a_ee of shape (T, >= 3), got {v.shape}")
+    v = v[:, :3]
     dt = float(np.diff(np.asarray(t, float)).mean())
     j2 = ((np.diff(v, n=2, axis=0) / dt ** 2) ** 2).sum(axis=1)  # centred on ticks 1 .. T-2
     if hand_min is None:
@@ -91,8 +96,8 @@ def jerk_sources(t, a_ee, a_hand, path, hand_min: float | None = None) -> dict:
     rest = ~(charged[0] | charged[1])
     total = float(j2.sum())
     share = [float(j2[c].sum()) / total if total > 0 else 0.0 for c in charged]
-    return {"jerk_rms": float(np.sqrt(j2.mean())),
-            "jerk_rms_rest": float(np.sqrt(j2[rest].mean())) if rest.any() else 0.0,
+    rms = lambda m: float(np.sqrt(j2[m].mean())) if m.any() else float("nan")  # noqa: E731
+    return {"jerk_rms": float(np.sqrt(j2.mean())), "jerk_rms_off_hand": rms(~charged[0]), "jerk_rms_rest": rms(rest),
             "share_hand_switch": share[0], "share_path_switch": share[1],
             "share_rest": max(0.0, 1.0 - share[0] - share[1]),
             "hand_switches": int(len(hand_sw)), "path_switches": int(len(np.setdiff1d(path_sw, hand_sw))),
