@@ -136,9 +136,10 @@ print(summary_table(rows))
 # `aicon-sum` descends the **sum** of all path gradients instead of the steepest;
 # `aicon-reduced` makes the viewpoint interconnections **passive**: `w_cam` (its regime
 # input `p_visible`) and the readers of the handle's uncertainty `Σ_drawer` (`p_grasped`,
-# `x_kin`, `Σ_kin`). Every path through these regime inputs disappears, 106 of 152: no
-# visibility behaviour (b) and no view change for information (a); approach, grasp and
-# pull remain. The conditions are defined in
+# `Σ_kin`). Every path through these regime inputs disappears, 89 of 152: no visibility
+# behaviour (b) and no view change for information (a). Of the 63 left, those with a
+# gradient are approach, grasp and pull; the 21 that still pass `Σ_drawer` (into the
+# joint mean, or the handle's own update) have zero gradient by construction. The conditions are defined in
 # `experiments.condition`:
 #
 # | condition | start / task |
@@ -185,11 +186,10 @@ print(summary_table(abl))
 # win (in none of the 1392 ticks logged once per second, against 6.6 % in the heavy
 # disturbance; the 11 trials that end at another opening with `reduced` are start-up ones).
 # The sum is *smoother* than the steepest rule here (jerk rms 8–12 against 15–18 m/s³):
-# eq. 4 moves one action group per tick, and 64–80 % of the steepest rule's squared
-# jerk falls in the 5–9 % of ticks around a switch between the EE twist and the hand
-# (nominal and open-10, seeds 0–2), where the EE command stops or restarts at the speed
-# cap; the sum moves both groups at once and changes direction gradually. The paper reports the opposite for its sum; we
-# report what we measure. The next cells let you see it.
+# eq. 4 moves one action group per tick, so the EE command stops or restarts at the
+# speed cap whenever the hand takes its turn; the sum moves both groups at once and
+# changes direction gradually. The paper reports the opposite for its sum; we report
+# what we measure. The next cells let you see it.
 #
 # ### Where the steepest rule's jerk comes from
 #
@@ -220,7 +220,7 @@ for (c, s), log in jerk_runs.items():
     print(f"{c:10s} seed {s}: jerk rms {j['jerk_rms']:5.1f} m/s³ | hand starts/stops {j['hand_switches']:2d} "
           f"({100 * j['ticks_hand_switch']:.0f} % of ticks) carry {100 * j['share_hand_switch']:.0f} % of the "
           f"squared jerk | path switches {j['path_switches']:2d} carry {100 * j['share_path_switch']:.0f} % "
-          f"| between switches: {j['jerk_rms_rest']:4.1f} m/s³")
+          f"| off the hand's starts/stops: {j['jerk_rms_off_hand']:4.1f} m/s³")
 
 # %% [markdown]
 # The EE command's speed over the run, with the ticks in which the hand moves (at 10 % of
@@ -253,20 +253,19 @@ plt.show()
 # Under the steepest rule the hand and the EE take turns near the grasp: each turn stops
 # the EE command from the speed cap (0.06 m/s) to zero in one 40 ms tick and restarts it,
 # and those few ticks carry most of the squared jerk. The sum moves the hand while the
-# EE keeps going (and, blending all paths, it also closes the hand a few per cent during
-# the approach). A conflict of path gradients, the paper's reason for a jerky sum,
-# would show as direction changes of the sum's command between switches; here its paths
-# rarely disagree (`cos(steepest, sum) < 0.9` in 2–9 % of the sum's ticks in the fig. 6
-# table above).
+# EE keeps going (its hand command chatters at a low rate during the approach, below the
+# 10 % that counts as moving). A conflict of path gradients, the paper's reason for a
+# jerky sum, would show as direction changes of the sum's command off those turns.
 #
-# Every trial logs both parts (the summary tables' columns "jerk² at hand starts/stops"
-# and "jerk rms between switches"). Over the committed results: the hand's starts and
-# stops carry 51–68 % of the steepest rule's squared jerk in every cell of figs. 5, 6 and
-# fig6-info (0–4 % of the sum's, 40 % in task-close); between switches the steepest rule
-# is the smoother one on average in every cell (7.8–10.2 against 8.4–11.3 m/s³), in 239
-# of the 320 paired trials (start-right: only 9 of 20). The sum's lower total jerk here
-# comes from the turns that eq. 4 makes the hand and the EE take; between those turns,
-# summing is the (slightly) jerkier rule.
+# Every trial logs the breakdown (the summary tables' columns "jerk² at hand
+# starts/stops", "jerk² at path switches" and "jerk rms off hand starts/stops"). Over the
+# committed results: the hand's starts and stops carry 51–68 % of the steepest rule's
+# squared jerk in every cell of figs. 5, 6 and fig6-info (under 4 % of the sum's, 40 % in
+# task-close), path switches another 1–24 % (the sum, descending one function, has none).
+# Off the hand's starts and stops the two rules are close: 9.5–12.8 against
+# 8.4–11.3 m/s³, the steepest rule lower in 148 of the 320 paired trials. So here the sum
+# is smoother because eq. 4 makes the hand and the EE take turns and switches paths at
+# the speed cap; its own conflicting gradients do not make it jerky.
 #
 # ## Ablations where information is needed
 #

@@ -354,8 +354,9 @@ def test_reduced_ablation_drops_exactly_the_viewpoint_paths():
     """``aicon-reduced`` freezes p_visible in w_cam and Sigma_drawer where p_grasped and the
     joint covariance read it: a path is disabled iff it uses one of those edges; approach,
     grasp (hand) and pull paths stay. The joint mean's read of Sigma_drawer is no regime
-    (it takes no gradient: no gain from believing), so no path kept by the ablation gets
-    a gradient through Sigma_drawer -> x_kin, and every toggle of the widget does something."""
+    (it takes no gradient: no gain from believing), and the handle's own update has a zero
+    innovation in decisions, so no path kept by the ablation gets a gradient through
+    Sigma_drawer, and every toggle of the widget does something."""
     c, fd = decider()
     en = c.enabled(N.REDUCED)
     frozen = {("p_visible", "w_cam"), ("Sigma_drawer", "p_grasped"), ("Sigma_drawer", "Sigma_kin")}
@@ -364,9 +365,11 @@ def test_reduced_ablation_drops_exactly_the_viewpoint_paths():
     sensed = N.sensed_from_obs(obs, ctrl.R0, ctrl.calib, real=0.0)
     grads = fd.decide(ctrl.state, ctrl.zero, sensed, enabled=en).grads
     g = np.concatenate([np.asarray(grads[k]).reshape(len(c.paths), -1) for k in sorted(grads)], axis=1)
-    via_mean = [i for i, p in enumerate(c.paths) if ("Sigma_drawer", "x_kin") in
+    via_mean = [i for i, p in enumerate(c.paths) if en[i] and ("Sigma_drawer", "x_kin") in
                 zip([q for q, _ in p.nodes][:-1], [q for q, _ in p.nodes][1:])]
-    assert via_mean and np.all(g[via_mean] == 0.0) and np.abs(g).max() > 0
+    via_sigma = [i for i, p in enumerate(c.paths) if en[i] and any(q == "Sigma_drawer" for q, _ in p.nodes)]
+    assert set(via_mean) < set(via_sigma) and (len(via_mean), len(via_sigma), int(en.sum())) == (17, 21, 63)
+    assert np.all(g[via_sigma] == 0.0) and np.abs(g).max() > 0
     kept = []
     for path, e in zip(c.paths, en):
         names = [q for q, _ in path.nodes]

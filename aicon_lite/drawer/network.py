@@ -557,8 +557,9 @@ def declare(par: NetParams = NetParams()) -> Network:
 #: "reduced" ablation (fig. 6): the viewpoint interconnections are made passive (their regime
 #: inputs frozen): ``w_cam`` (p_visible: behaviour b) and the readers of the handle's
 #: uncertainty, ``p_grasped`` and ``Sigma_kin`` (Sigma_drawer: the uncertainty-reduction
-#: paths, behaviour a). The paths left carry approach, grasp and pull; those of them that
-#: still pass Sigma_drawer enter the joint mean, whose gradient there is zero by construction.
+#: paths, behaviour a). 63 of the 152 paths are left; those with a gradient carry approach,
+#: grasp and pull. The 21 of them that still pass Sigma_drawer (17 into the joint mean, 4 into
+#: the handle's own next update) have zero gradient by construction (tested).
 REDUCED = ("w_cam", "p_grasped", "Sigma_kin")
 
 
