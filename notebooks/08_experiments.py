@@ -139,8 +139,8 @@ print(summary_table(rows))
 # `Σ_kin`). Every path through these regime inputs disappears, 89 of 152: no visibility
 # behaviour (b) and no view change for information (a). Of the 63 left, those with a
 # gradient are approach, grasp and pull; the 21 that still pass `Σ_drawer` (into the
-# joint mean, or the handle's own update) have zero gradient by construction. The conditions are defined in
-# `experiments.condition`:
+# joint mean, or the handle's own update) have zero gradient by construction. The
+# conditions are defined in `experiments.condition`:
 #
 # | condition | start / task |
 # |---|---|
@@ -200,23 +200,15 @@ print(summary_table(abl))
 
 # %%
 from aicon_lite.drawer.experiments import condition, run_episode
-from aicon_lite.drawer.network import HAND_RATE
-from aicon_lite.drawer.runlog import jerk_sources
-
-HAND_MIN = 0.1 * HAND_RATE  # 1/s: the hand "moves" at 10 % of its rate cap or more (jerk_sources' default)
+from aicon_lite.drawer.runlog import hand_moving
 
 JERK_SEEDS = [0] if FAST else [0, 1, 2]
 nominal_sc, nominal_target = condition("nominal")
 jerk_runs = {(c, s): run_episode(c, nominal_sc, seed=s, target=nominal_target)
              for c in ("aicon", "aicon-sum") for s in JERK_SEEDS}
 
-
-def sources(log):
-    return jerk_sources(*([tk[k] for tk in log.ticks] for k in ("t", "a_ee", "a_hand", "path")))
-
-
 for (c, s), log in jerk_runs.items():
-    j = sources(log)
+    j = log.jerk_sources()
     print(f"{c:10s} seed {s}: jerk rms {j['jerk_rms']:5.1f} m/s³ | hand starts/stops {j['hand_switches']:2d} "
           f"({100 * j['ticks_hand_switch']:.0f} % of ticks) carry {100 * j['share_hand_switch']:.0f} % of the "
           f"squared jerk | path switches {j['path_switches']:2d} carry {100 * j['share_path_switch']:.0f} % "
@@ -231,9 +223,8 @@ fig, axes = plt.subplots(2, 2, figsize=(12, 5), sharey=True, gridspec_kw={"width
 first_hand = None
 for row, c in zip(axes, ("aicon", "aicon-sum")):
     log = jerk_runs[(c, JERK_SEEDS[0])]
-    t, hand = log.column("t"), log.column("a_hand")
+    t, moving = log.column("t"), hand_moving(log.column("a_hand"))
     speed = [sum(x * x for x in tk["a_ee"][:3]) ** 0.5 for tk in log.ticks]
-    moving = abs(hand) >= HAND_MIN
     first_hand = t[moving.argmax()] if first_hand is None else first_hand  # zoom on aicon's first hand move
     for ax in row:
         ax.plot(t, speed, lw=1.0, color="tab:blue", marker="." if ax is row[1] else None, ms=3)

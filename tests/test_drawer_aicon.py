@@ -196,8 +196,7 @@ def test_jerk_sources_charge_each_command_step_to_its_switch(nominal_log):
     flip = jerk_sources(t[:4], [[0, 0, 0], [1, 0, 0], [0, 0, 0], [1, 0, 0]], [0, 1, 0, 1], [0, 0, 0, 0])
     assert flip["share_hand_switch"] == 1.0 and math.isnan(flip["jerk_rms_off_hand"])
     # on a real run (every tick logged) it gives the run's own jerk metric
-    col = {k: [tk[k] for tk in nominal_log.ticks] for k in ("t", "a_ee", "a_hand", "path")}
-    real = jerk_sources(col["t"], col["a_ee"], col["a_hand"], col["path"])
+    real = nominal_log.jerk_sources()
     assert real["jerk_rms"] == pytest.approx(nominal_log.summary()["jerk_rms"], rel=1e-3)
     assert real["hand_switches"] >= 2  # at least: the hand closes, and stops
 

@@ -248,8 +248,7 @@ def summary_table(rows) -> str:
         j = np.mean([r.get("jerk_rms", np.nan) for r in rs])
         jh = _cell(rs, "jerk_share_hand", "{:.0%}")
         jp, jr = _cell(rs, "jerk_share_path", "{:.0%}"), _cell(rs, "jerk_rms_off_hand", "{:.2f}")
-        al = [r["align_sum_below_0.9"] for r in rs if "align_sum_below_0.9" in r]
-        al = f"{np.mean(al):.1%} of ticks" if al else "-"
+        al = _cell(rs, "align_sum_below_0.9", "{:.1%} of ticks")
         lines.append(f"| {c} | {cond} | {len(rs)} | {k / len(rs):.0%} | [{lo:.2f}, {hi:.2f}] | {t:.1f} | {pl:.2f} "
                      f"| {j:.2f} | {jh} | {jp} | {jr} | {al} |")
     fails = [r for r in rows if not r["success"]]

@@ -45,7 +45,7 @@ def motion_metrics(t, ee_pos, a_ee, a_hand=None, path=None) -> dict:
     out = {"path_length": float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()) if len(p) > 1 else 0.0,
            "jerk_rms": 0.0, "accel_rms": 0.0}
     if len(v) > 2:
-        out["jerk_rms"] = float(np.sqrt(((np.diff(v, n=2, axis=0) / dt ** 2) ** 2).sum(axis=1).mean()))
+        out["jerk_rms"] = float(np.sqrt(_jerk_sq(v, dt).mean()))
         out["accel_rms"] = float(np.sqrt(((np.diff(v, axis=0) / dt) ** 2).sum(axis=1).mean()))
         if a_hand is not None and path is not None:
             js = jerk_sources(t, a_ee, a_hand, path)
@@ -54,12 +54,25 @@ def motion_metrics(t, ee_pos, a_ee, a_hand=None, path=None) -> dict:
     return out
 
 
+def _jerk_sq(v: np.ndarray, dt: float) -> np.ndarray:
+    """Squared jerk of a velocity command ``v`` (T, 3) sampled every ``dt``: (T-2,), centred on ticks 1 .. T-2."""
+    return ((np.diff(v, n=2, axis=0) / dt ** 2) ** 2).sum(axis=1)
+
+
+def hand_moving(a_hand, hand_min: float | None = None) -> np.ndarray:
+    """Per tick: does the hand move? ``|a_hand|`` (1/s) at ``hand_min`` or more, by default 10 %
+    of the hand's rate cap (so that the sum's slow chatter of the hand does not count)."""
+    if hand_min is None:
+        from .network import HAND_RATE
+        hand_min = 0.1 * HAND_RATE
+    return np.abs(np.asarray(a_hand, float).ravel()) >= hand_min
+
+
 def jerk_sources(t, a_ee, a_hand, path, hand_min: float | None = None) -> dict:
     """Where the squared jerk of the commanded EE velocity comes from (a log of every tick).
 
-    A *hand switch* is a tick at which the hand starts or stops moving (``|a_hand|``, in
-    1/s, crosses ``hand_min``: by default 10 % of the hand's rate cap, so that the sum's
-    slow drift of the hand during the approach does not count). Under eq. 4 with one
+    A *hand switch* is a tick at which the hand starts or stops moving (:func:`hand_moving`).
+    Under eq. 4 with one
     candidate per tick, that is where the EE command stops or restarts: the hand and the
     EE twist are separate candidates. A *path switch* is a change of the winning path
     while the hand does not switch. A step of the command between ticks ``s`` and ``s+1``
@@ -72,20 +85,15 @@ def jerk_sources(t, a_ee, a_hand, path, hand_min: float | None = None) -> dict:
     the sum, descending one function, has no path switches) and over the rest alone; the
     numbers of switches; and the share of ticks in each class. An rms over no ticks is NaN.
     """
-    moving_cmd, p = np.asarray(a_hand, float).ravel(), np.asarray(path).ravel()
-    lengths = (len(t), len(a_ee), len(moving_cmd), len(p))
+    moving, p = hand_moving(a_hand, hand_min), np.asarray(path).ravel()
+    lengths = (len(t), len(a_ee), len(moving), len(p))
     if lengths[0] < 3 or len(set(lengths)) > 1:
         raise ValueError(f"jerk_sources needs at least 3 ticks of t, a_ee, a_hand and path alike, got {lengths}")
     v = np.asarray(a_ee, float)
     if v.ndim != 2 or v.shape[1] < 3:
         raise ValueError(f"jerk_sources needs a_ee of shape (T, >= 3), got {v.shape}")
     v = v[:, :3]
-    dt = float(np.diff(np.asarray(t, float)).mean())
-    j2 = ((np.diff(v, n=2, axis=0) / dt ** 2) ** 2).sum(axis=1)  # centred on ticks 1 .. T-2
-    if hand_min is None:
-        from .network import HAND_RATE
-        hand_min = 0.1 * HAND_RATE
-    moving = np.abs(moving_cmd) >= hand_min
+    j2 = _jerk_sq(v, float(np.diff(np.asarray(t, float)).mean()))
     hand_sw = np.flatnonzero(moving[1:] != moving[:-1])             # between s and s+1
     path_sw = np.flatnonzero(p[1:] != p[:-1])
     charged = np.zeros((2, len(v)), bool)
@@ -122,6 +130,10 @@ class RunLog:
 
     def column(self, key: str) -> np.ndarray:
         return np.asarray([t.get(key) for t in self.ticks], dtype=float)
+
+    def jerk_sources(self) -> dict:
+        """:func:`jerk_sources` of this log (which must hold every tick: ``log_every=1``)."""
+        return jerk_sources(*(self.column(k) for k in ("t", "a_ee", "a_hand", "path")))
 
     def to_dict(self) -> dict:
         return asdict(self)
