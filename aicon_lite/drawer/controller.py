@@ -15,7 +15,10 @@ Each control tick (25 Hz):
    speed; ours is eq. 3 with a cap, see :func:`aicon_lite.core.select.descend`).
    The step of each action part (linear, angular, hand) is then scaled by
    :func:`step_scale`: halved when the same path reverses its direction (an overshoot of
-   that path's optimum at the cap), grown back when it agrees.
+   that path's optimum at the cap), grown back when it agrees. This adaptation is ours,
+   not the paper's; the ``-plain`` controllers (``aicon-plain``, ``aicon-sum-plain``) leave
+   it out and descend at the cap as the authors' code does, to show what it changes in
+   the sum ablation (the sum's chatter, see :func:`~aicon_lite.drawer.runlog.motion_metrics`).
 
 The prior belief comes from the scenario's :class:`~aicon_lite.drawer.scenario.Prior`,
 which *defines* the prior as the true closed handle position / axis plus stated offsets;
@@ -36,7 +39,7 @@ from ..core.select import MODES, descend
 from . import network as N
 from .fastpaths import FastDecider
 
-CONTROLLERS = ("aicon", "aicon-sum", "aicon-reduced")
+CONTROLLERS = ("aicon", "aicon-sum", "aicon-reduced", "aicon-plain", "aicon-sum-plain")
 NAME = {"steepest": "aicon", "sum": "aicon-sum"}
 
 
@@ -92,12 +95,15 @@ class Decision:
 
 
 class AiconController:
-    """The AICON drawer controller. ``mode``: steepest / sum; ``passive``: interconnections."""
+    """The AICON drawer controller. ``mode``: steepest / sum; ``passive``: interconnections;
+    ``step_adapt``: scale each action part's step by :func:`step_scale` (False: the plain
+    control law, every step at the cap)."""
 
     name = "aicon"
 
     def __init__(self, mode: str = "steepest", passive=(), gain: float = 1e10, seed: int = 0,
-                 par: N.NetParams = N.NetParams(), target: float = N.TARGET_Q):
+                 par: N.NetParams = N.NetParams(), target: float = N.TARGET_Q, step_adapt: bool = True):
+        self.step_adapt = bool(step_adapt)
         self.target = float(target)
         self.c, self.fd = decider(par)
         self.mode = MODES[mode]
@@ -108,12 +114,10 @@ class AiconController:
 
     @classmethod
     def named(cls, name: str, seed: int = 0, target: float = N.TARGET_Q) -> "AiconController":
-        if name == "aicon":
-            return cls(seed=seed, target=target)
-        if name == "aicon-sum":
-            return cls(mode="sum", seed=seed, target=target)
-        if name == "aicon-reduced":
-            return cls(passive=N.REDUCED, seed=seed, target=target)
+        kw = {"aicon": {}, "aicon-sum": {"mode": "sum"}, "aicon-reduced": {"passive": N.REDUCED},
+              "aicon-plain": {"step_adapt": False}, "aicon-sum-plain": {"mode": "sum", "step_adapt": False}}
+        if name in kw:
+            return cls(seed=seed, target=target, **kw[name])
         raise ValueError(f"unknown AICON controller {name!r}; choose from {CONTROLLERS}")
 
     def path_labels(self) -> list[str]:
@@ -156,7 +160,8 @@ class AiconController:
                             "non-finite gradient")
         # the sum ablation descends one function (the total goal): no path switches there
         path = -1 if self.mode == MODES["sum"] else int(sel.path)
-        a7, self.steps = step_scale(a7, path, *self.steps)
+        if self.step_adapt:
+            a7, self.steps = step_scale(a7, path, *self.steps)
         a, a_h = a7[:6].astype(np.float32), float(a7[6])
         self.action = {"a_ee": jnp.asarray(a), "a_hand": jnp.asarray([a_h], jnp.float32)}
         twist = a * np.asarray(N.EE_CAPS)

@@ -26,7 +26,8 @@ import numpy as np
 
 from .runlog import SETTLE, SUCCESS_TOL, TARGET, RunLog, motion_metrics
 
-CONTROLLER_NAMES = ("aicon", "aicon-sum", "aicon-reduced", "state-space", "belief-space")
+CONTROLLER_NAMES = ("aicon", "aicon-sum", "aicon-reduced", "aicon-plain", "aicon-sum-plain", "state-space",
+                    "belief-space")
 
 
 def condition(name: str):
@@ -239,7 +240,8 @@ def summary_table(rows) -> str:
         groups.setdefault((r["controller"], r["condition"]), []).append(r)
     lines = ["| controller | condition | N | success | 95% CI (Wilson) | mean time s | path m | jerk rms "
              "| jerk² at hand starts/stops | jerk² at path switches | jerk rms off hand starts/stops "
-             "| cos(steepest, sum) < 0.9 |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| rotation jerk rms | hand jerk rms | action jerk rms (caps) "
+             "| cos(steepest, sum) < 0.9 |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for (c, cond), rs in sorted(groups.items()):
         k = sum(r["success"] for r in rs)
         lo, hi = wilson(k, len(rs))
@@ -248,9 +250,10 @@ def summary_table(rows) -> str:
         j = np.mean([r.get("jerk_rms", np.nan) for r in rs])
         jh = _cell(rs, "jerk_share_hand", "{:.0%}")
         jp, jr = _cell(rs, "jerk_share_path", "{:.0%}"), _cell(rs, "jerk_rms_off_hand", "{:.2f}")
+        jw, jg, ja = (_cell(rs, key, "{:.1f}") for key in ("jerk_rms_ang", "jerk_rms_hand", "jerk_action"))
         al = _cell(rs, "align_sum_below_0.9", "{:.1%} of ticks")
         lines.append(f"| {c} | {cond} | {len(rs)} | {k / len(rs):.0%} | [{lo:.2f}, {hi:.2f}] | {t:.1f} | {pl:.2f} "
-                     f"| {j:.2f} | {jh} | {jp} | {jr} | {al} |")
+                     f"| {j:.2f} | {jh} | {jp} | {jr} | {jw} | {jg} | {ja} | {al} |")
     fails = [r for r in rows if not r["success"]]
     if fails:
         lines.append("")
@@ -298,14 +301,16 @@ def plot_results(rows, out: Path) -> None:
     # fig. 6: ablations -- success and jerk for aicon variants
     av = [c for c in ctrls if c.startswith("aicon")]
     if av:
-        fig, axes = plt.subplots(1, 2, figsize=(12, 4))
+        fig, axes = plt.subplots(1, 3, figsize=(16, 4))
         w = 0.8 / len(av)
         for i, c in enumerate(av):
             p = [np.mean([x["success"] for x in groups[cd].get(c, [])] or [np.nan]) for cd in conds]
-            j = [np.mean([x.get("jerk_rms", np.nan) for x in groups[cd].get(c, [])] or [np.nan]) for cd in conds]
             axes[0].bar(np.arange(len(conds)) + i * w, p, w, label=c)
-            axes[1].bar(np.arange(len(conds)) + i * w, j, w, label=c)
-        _label_bars(axes, conds, w, ["success rate", "jerk rms (m/s^3)"])
+            for ax, key in zip(axes[1:], ("jerk_rms", "jerk_action")):
+                j = [np.nanmean([np.nan if x.get(key) is None else x[key] for x in groups[cd].get(c, [])] or [np.nan])
+                     for cd in conds]
+                ax.bar(np.arange(len(conds)) + i * w, j, w, label=c)
+        _label_bars(axes, conds, w, ["success rate", "EE jerk rms (m/s^3)", "action jerk rms (caps/s^2)"])
         axes[0].set_title("fig. 6: ablations")
         fig.tight_layout()
         fig.savefig(out / "fig6.png", dpi=110)

@@ -38,15 +38,31 @@ def motion_metrics(t, ee_pos, a_ee, a_hand=None, path=None) -> dict:
     (From a thinned log the differences would span several ticks and say little.) With
     the hand command ``a_hand`` (T,) and winning ``path`` (T,) also where the jerk comes
     from (:func:`jerk_sources`): its shares at the hand's starts and stops and at path
-    switches, and the jerk rms off the hand's starts and stops."""
+    switches, and the jerk rms off the hand's starts and stops.
+
+    The robot's jerk is not only the EE's travel: with a 6-D twist and the hand also the
+    jerk rms of the angular command (``jerk_rms_ang``, rad/s^3), of the hand command
+    (``jerk_rms_hand``, 1/s^3) and of the whole action in units of its caps
+    (``jerk_action``, 1/s^2: linear / 0.06 m/s, angular / 0.15 rad/s, hand / 2 /s), so that
+    a hand or wrist chattering back and forth counts as the jerky behaviour it is."""
     p = np.asarray(ee_pos, float)
     v = np.asarray(a_ee, float)[:, :3] if len(a_ee) else np.zeros((0, 3))
     dt = float(np.diff(t).mean()) if len(t) > 1 else 0.04
     out = {"path_length": float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()) if len(p) > 1 else 0.0,
            "jerk_rms": 0.0, "accel_rms": 0.0}
     if len(v) > 2:
-        out["jerk_rms"] = float(np.sqrt(_jerk_sq(v, dt).mean()))
+        rms = lambda x: float(np.sqrt(_jerk_sq(x, dt).mean()))  # noqa: E731
+        out["jerk_rms"] = rms(v)
         out["accel_rms"] = float(np.sqrt(((np.diff(v, axis=0) / dt) ** 2).sum(axis=1).mean()))
+        a6 = np.asarray(a_ee, float)
+        if a6.ndim == 2 and a6.shape[1] >= 6:
+            out["jerk_rms_ang"] = rms(a6[:, 3:6])
+        if a_hand is not None:
+            from .network import HAND_RATE, V_MAX, W_MAX
+            h = np.asarray(a_hand, float).reshape(-1, 1)
+            out["jerk_rms_hand"] = rms(h)
+            if "jerk_rms_ang" in out:
+                out["jerk_action"] = rms(np.hstack([a6[:, :3] / V_MAX, a6[:, 3:6] / W_MAX, h / HAND_RATE]))
         if a_hand is not None and path is not None:
             js = jerk_sources(t, a_ee, a_hand, path)
             out.update(jerk_share_hand=js["share_hand_switch"], jerk_share_path=js["share_path_switch"],
@@ -55,7 +71,7 @@ def motion_metrics(t, ee_pos, a_ee, a_hand=None, path=None) -> dict:
 
 
 def _jerk_sq(v: np.ndarray, dt: float) -> np.ndarray:
-    """Squared jerk of a velocity command ``v`` (T, 3) sampled every ``dt``: (T-2,), centred on ticks 1 .. T-2."""
+    """Squared jerk of a velocity command ``v`` (T, k) sampled every ``dt``: (T-2,), centred on ticks 1 .. T-2."""
     return ((np.diff(v, n=2, axis=0) / dt ** 2) ** 2).sum(axis=1)
 
 
