@@ -139,11 +139,45 @@ def test_motion_metrics_use_every_tick_not_the_thinned_log():
     assert len(thin.ticks) < len(full.ticks) // 5
     col = {k: [t[k] for t in full.ticks] for k in ("t", "a_ee", "a_hand", "path")}
     ref = motion_metrics(col["t"], [t["ee"][:3] for t in full.ticks], col["a_ee"], col["a_hand"], col["path"])
-    for key in ("path_length", "jerk_rms", "accel_rms", "jerk_rms_off_hand", "jerk_share_hand", "jerk_share_path"):
+    for key in ("path_length", "jerk_rms", "accel_rms", "jerk_rms_off_hand", "jerk_share_hand", "jerk_share_path",
+                "jerk_rms_ang", "jerk_rms_hand", "jerk_action"):
         assert thin.summary()[key] == pytest.approx(full.summary()[key], rel=1e-9)
         assert full.summary()[key] == pytest.approx(ref[key], rel=1e-4)   # the log rounds to 6 digits
     assert full.summary()["path_length"] > 0.05
     assert 0.0 <= full.summary()["align_sum_below_0.9"] <= 1.0 and -1.0 <= full.summary()["align_sum_median"] <= 1.0
+
+
+def test_action_jerk_of_quadratic_commands_is_their_constant_third_derivative():
+    """A command ``v(t) = j t^2 / 2`` has the constant jerk ``j``; sampled exactly, its
+    second difference over dt^2 is exactly ``j``. Linear x, angular z and the hand each get
+    their own ``j``; the action jerk is their norm in units of the caps (0.06 m/s,
+    0.15 rad/s, 2 /s)."""
+    from aicon_lite.drawer.runlog import motion_metrics
+
+    t = np.arange(50) * 0.04
+    j_lin, j_ang, j_hand = 0.3, 1.2, 4.0
+    a_ee = np.zeros((50, 6))
+    a_ee[:, 0], a_ee[:, 5] = j_lin * t ** 2 / 2, j_ang * t ** 2 / 2
+    m = motion_metrics(t, np.zeros((50, 3)), a_ee, j_hand * t ** 2 / 2, np.zeros(50))
+    assert m["jerk_rms"] == pytest.approx(j_lin) and m["jerk_rms_ang"] == pytest.approx(j_ang)
+    assert m["jerk_rms_hand"] == pytest.approx(j_hand)
+    assert m["jerk_action"] == pytest.approx(math.sqrt((j_lin / 0.06) ** 2 + (j_ang / 0.15) ** 2 + (j_hand / 2) ** 2))
+    assert "jerk_action" not in motion_metrics(t, np.zeros((50, 3)), a_ee)   # no hand: no action jerk
+
+
+def test_plain_controllers_step_at_the_cap(nominal_log):
+    """``-plain``: eq. 3 at the cap without :func:`step_scale` -- every linear command that
+    moves is at the speed cap; the adaptive controller's steps are smaller where a path's
+    direction reverses (around the grasp pose)."""
+    assert AiconController.named("aicon-sum-plain").mode == AiconController.named("aicon-sum").mode
+    assert not AiconController.named("aicon-plain").step_adapt and AiconController.named("aicon").step_adapt
+    sc, _ = condition("nominal")
+    plain = run_episode("aicon-plain", sc, seed=0, time_limit=8.0)
+    for log, at_cap in ((plain, True), (nominal_log, False)):
+        speed = np.linalg.norm(np.asarray(log.column("a_ee"), float)[:, :3], axis=1)
+        moving = speed[speed > 1e-6]
+        assert len(moving) > 100
+        assert np.allclose(moving, N.V_MAX, rtol=1e-3) == at_cap
 
 
 def test_jerk_sources_charge_each_command_step_to_its_switch(nominal_log):
