@@ -18,7 +18,7 @@ Widgets need a live front end; under nbval (no front end) the notebook shows
 from __future__ import annotations
 
 import html
-from typing import Any, Callable
+from typing import Any, Callable, NamedTuple
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -274,21 +274,38 @@ def drawer_scenario(condition: str = "nominal", prior_sigma: float | None = None
     return sc, target
 
 
-def drawer_summary(mode: str, passive: tuple, prior_sigma: float, pixel_std: float, log) -> str:
-    """One line: settings, outcome, time, and the share of ticks each sub-behaviour's path won."""
+class DrawerRun(NamedTuple):
+    """One drawer panel run: its settings and the episode's log."""
+    mode: str
+    passive: tuple
+    prior_sigma: float
+    pixel_std: float
+    log: Any
+    step_adapt: bool = True
+
+
+def drawer_summary(run: DrawerRun) -> str:
+    """One line: settings, outcome, time, the action's jerk (in units of its caps, see
+    :func:`~aicon_lite.drawer.runlog.motion_metrics`) and the share of ticks each
+    sub-behaviour's path won."""
     from .drawer.explain import behaviour_shares
 
+    log = run.log
     shares = ", ".join(f"{b} {v:.0%}" for b, v in behaviour_shares(log).items())
     ok = "opened" if log.success else "FAILED"
-    return (f"{mode}, passive={list(passive)}, prior σ = {prior_sigma * 100:.0f} cm, pixel noise {pixel_std:.1f} px: "
-            f"{ok}, q = {log.final_q * 100:.1f} cm at t = {log.t_end:.1f} s | winning paths: {shares}")
+    steps = "" if run.step_adapt else ", plain steps"
+    jerk = log.meta.get("motion", {}).get("jerk_action", float("nan"))
+    return (f"{run.mode}, passive={list(run.passive)}{steps}, prior σ = {run.prior_sigma * 100:.0f} cm, pixel noise "
+            f"{run.pixel_std:.1f} px: {ok}, q = {log.final_q * 100:.1f} cm at t = {log.t_end:.1f} s, action jerk "
+            f"{jerk:.0f} /s² | winning paths: {shares}")
 
 
 class DrawerPanel(InterconnectionPanel):
     """:class:`InterconnectionPanel` on the drawer network: toggles each active interconnection passive, the
-    steepest/sum switch, and sliders for the handle prior's sigma and the detector's pixel noise. Every
-    change re-runs a short MuJoCo episode and redraws the path timeline, q, trace Σ_drawer, p_visible and
-    p_grasped. Slider CSS classes: ``aicon-prior``, ``aicon-noise``."""
+    steepest/sum switch, the step adaptation (off: the ``-plain`` controllers, every step at the cap), and
+    sliders for the handle prior's sigma and the detector's pixel noise. Every change re-runs a short MuJoCo
+    episode and redraws the path timeline, q, trace Σ_drawer, p_visible and p_grasped. CSS classes:
+    ``aicon-prior``, ``aicon-noise``, ``aicon-adapt``."""
 
     def __init__(self, condition: str = "nominal", seed: int = 0, prior_sigma: float = 0.01,
                  pixel_std: float = 0.0, time_limit: float | None = None, title: str = ""):
@@ -302,15 +319,16 @@ class DrawerPanel(InterconnectionPanel):
         self.time_limit = drawer_time_limit() if time_limit is None else time_limit
         compiled = decider()[0]
 
-        def run_with(mode, passive, sigma, noise):
+        def run_with(mode, passive, sigma, noise, adapt=True):
             sc, target = drawer_scenario(condition, sigma, noise)
-            ctrl = AiconController(mode=mode, passive=passive, seed=seed, target=target)
-            ctrl.name = "aicon" if mode == "steepest" and not passive else f"aicon ({mode}, passive {list(passive)})"
+            ctrl = AiconController(mode=mode, passive=passive, seed=seed, target=target, step_adapt=adapt)
+            ctrl.name = "aicon" if mode == "steepest" and not passive and adapt else \
+                f"aicon ({mode}, passive {list(passive)}{'' if adapt else ', plain steps'})"
             log = run_episode(ctrl, sc, seed, time_limit=self.time_limit, target=target)
-            return mode, tuple(passive), float(sigma), float(noise), log
+            return DrawerRun(mode, tuple(passive), float(sigma), float(noise), log, bool(adapt))
 
         def render(res):
-            fig = plot_run(res[-1], title=drawer_summary(*res).replace(" | ", "\n"))
+            fig = plot_run(res.log, title=drawer_summary(res).replace(" | ", "\n"))
             fig.set_size_inches(9, 6.5)
             return fig
 
@@ -321,19 +339,24 @@ class DrawerPanel(InterconnectionPanel):
         self.noise = W.FloatSlider(value=pixel_std, min=0.0, max=4.0, step=0.5, description="pixel noise:",
                                    continuous_update=False, readout_format=".1f", style={"description_width": "90px"})
         self.noise.add_class("aicon-noise")
-        super().__init__(compiled, lambda mode, passive: run_with(mode, passive, self.prior.value, self.noise.value),
-                         render, lambda r: drawer_summary(*r), title=title)
-        self.prior.observe(lambda _: self.update(), names="value")
-        self.noise.observe(lambda _: self.update(), names="value")
+        self.adapt = W.Checkbox(value=True, description="step adaptation", indent=False,
+                                tooltip="off: every step at the speed cap (the authors' control law)")
+        self.adapt.add_class("aicon-adapt")
+        super().__init__(compiled, lambda mode, passive: run_with(mode, passive, self.prior.value, self.noise.value,
+                                                                  self.adapt.value),
+                         render, drawer_summary, title=title)
+        for w in (self.prior, self.noise, self.adapt):
+            w.observe(lambda _: self.update(), names="value")
         controls = self.widget.children[-3]
         self.widget.children = self.widget.children[:-3] + (
-            W.HBox([self.prior, self.noise]), controls) + self.widget.children[-2:]
+            W.HBox([self.prior, self.noise, self.adapt]), controls) + self.widget.children[-2:]
 
     def static(self, mode: str = "steepest", passive: tuple = (), prior_sigma: float | None = None,
-               pixel_std: float | None = None):
+               pixel_std: float | None = None, step_adapt: bool | None = None):
         """The same run and figure without widgets (for nbval and static exports)."""
         res = self._solve(mode, tuple(passive), self.prior.value if prior_sigma is None else prior_sigma,
-                          self.noise.value if pixel_std is None else pixel_std)
+                          self.noise.value if pixel_std is None else pixel_std,
+                          self.adapt.value if step_adapt is None else step_adapt)
         print(self._summary(res))
         return self._render(res)
 
@@ -347,6 +370,7 @@ class DrawerPanel(InterconnectionPanel):
 
 def drawer_panel(condition: str = "nominal", seed: int = 0, prior_sigma: float = 0.01, pixel_std: float = 0.0,
                  time_limit: float | None = None, title: str = "") -> DrawerPanel:
-    """Widget panel for the MuJoCo drawer: toggle the active interconnections, steepest/sum, prior σ, pixel noise."""
+    """Widget panel for the MuJoCo drawer: toggle the active interconnections, steepest/sum, the step
+    adaptation, prior σ, pixel noise."""
     return DrawerPanel(condition, seed, prior_sigma, pixel_std, time_limit,
                        title=title or "drawer: toggle the interconnections and the gradient, change the prior and the noise")

@@ -194,9 +194,11 @@ print("disturbance happened:", any(t.get("disturbance") for t in heavy.ticks),
 # Toggle the active interconnections between active and passive (`w_cam`: camera →
 # handle, regime `p_visible`; `w_grasp`: EE → handle and joint, regime `p_grasped`;
 # `p_grasped`, `Sigma_kin`: the readers of the handle's uncertainty, regime
-# `Sigma_drawer`), switch steepest / sum, and change the handle prior's σ (the mean is one σ
-# off; 0.10 m is the *uncertain* scenario's prior, 0.01 m about the nominal one) and the
-# detector's pixel noise.
+# `Sigma_drawer`), switch steepest / sum, turn the step adaptation off (every step at the
+# speed cap, as in the authors' code, instead of halving a step whose path reverses), and
+# change the handle prior's σ (the mean is one σ off; 0.10 m is the *uncertain* scenario's
+# prior, 0.01 m about the nominal one) and the detector's pixel noise. The result line
+# reports the action's jerk (rms, in units of the caps; notebook 08).
 # Each change re-runs a short episode (a few seconds) and redraws. Things to try:
 #
 # - prior σ 0.10 m: `trace Σ` falls on the way in, long before the grasp;
@@ -206,6 +208,9 @@ print("disturbance happened:", any(t.get("disturbance") for t in heavy.ticks),
 # - `sum`: all path gradients at once — smooth here, and usually fine; it fails where
 #   paths conflict, e.g. after a heavy disturbance it re-grasps before the handle is
 #   re-found and stops short (notebook 08);
+# - `sum` with the step adaptation off: the summed hand gradient flips sign tick by tick
+#   and the hand chatters at full rate (watch the action jerk); the steepest rule without
+#   the adaptation dithers too, but less;
 # - pixel noise up: the triangulation needs more views, and eventually fails.
 
 # %% tags=["nbval-ignore-output"]

@@ -126,6 +126,12 @@ def test_drawer_panel_reruns_on_every_change():
     panel.toggles["w_grasp"].value = True
     panel.mode.value = "sum"
     assert panel.text.startswith("sum, passive=[]") and "sum 100%" in panel.text
+    jerk_sum = panel.last.log.meta["motion"]["jerk_action"]
+    panel.adapt.value = False                      # the sum at the cap: its hand chatters
+    assert panel.text.startswith("sum, passive=[], plain steps") and not panel.last.step_adapt
+    assert panel.last.log.meta["motion"]["jerk_action"] > 2 * jerk_sum
+    assert f"action jerk {panel.last.log.meta['motion']['jerk_action']:.0f} /s²" in panel.text
+    panel.adapt.value = True
     panel.prior.value = 0.1
     assert "prior σ = 10 cm" in panel.text
     plt.close("all")
