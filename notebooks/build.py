@@ -54,10 +54,29 @@ def strip(nb):
         if CHECK in c.metadata.get("tags", []):  # nbval treats a cell without a count as unrun
             for o in c.outputs:
                 o.get("metadata", {}).clear()
+            c.outputs = merge_streams(c.outputs)
         else:
             c.execution_count = None
             c.outputs = []
     return nb
+
+
+def merge_streams(outputs) -> list:
+    """One stream output per name (stdout, stderr), at its first place, with the texts joined.
+
+    How a kernel splits printed text into stream messages depends on timing, so without
+    this a rebuild can rewrite an unchanged output; nbval joins streams the same way
+    before it compares, so the merged form is what it checks against."""
+    out, streams = [], {}
+    for o in outputs:
+        if o.get("output_type") == "stream" and o.get("name") in streams:
+            streams[o["name"]]["text"] += o["text"]
+            continue
+        if o.get("output_type") == "stream":
+            o = nbformat.from_dict(dict(o))
+            streams[o["name"]] = o
+        out.append(o)
+    return out
 
 
 def stable_ids(nb, old=None):

@@ -62,6 +62,24 @@ def test_rebuild_keeps_cell_ids():
     nbformat.validate(build.stable_ids(fresh, old))
 
 
+def test_checked_outputs_keep_one_stream_per_name():
+    """A checked cell's stdout split over several messages is stored as one, where it first
+    appeared, like nbval's own comparison; other outputs keep their order."""
+    import nbformat
+
+    v4 = nbformat.v4
+    cell = v4.new_code_cell("print(1); display(2); print(3)", metadata={"tags": [build.CHECK]})
+    cell.outputs = [v4.new_output("stream", name="stdout", text="1\n"),
+                    v4.new_output("display_data", data={"text/plain": "2"}),
+                    v4.new_output("stream", name="stderr", text="w\n"),
+                    v4.new_output("stream", name="stdout", text="3\n")]
+    nb = build.strip(v4.new_notebook(cells=[cell]))
+    outs = nb.cells[0].outputs
+    assert [(o.output_type, o.get("name"), o.get("text")) for o in outs] == [
+        ("stream", "stdout", "1\n3\n"), ("display_data", None, None), ("stream", "stderr", "w\n")]
+    nbformat.validate(nb)
+
+
 def test_placeholders_are_marked():
     for py in build.placeholders():
         assert "PLACEHOLDER" in py.read_text(), f"{py.name} has no .ipynb and is not marked as a placeholder"
