@@ -63,14 +63,15 @@ def print_counts(rows, controllers, conditions):
                                     for cd in conditions))
 
 
-def plot_ablation(rows, conditions, title, path_length=True):
+def plot_ablation(rows, conditions, title, path_length=True, controllers=ABLATIONS, jerk="jerk_rms"):
     """Success (and its Wilson interval), jerk and optionally path length per condition and variant."""
     fig, axes = plt.subplots(1, 3 if path_length else 2, figsize=(16 if path_length else 11, 3.8))
-    E.plot_success(rows, axes[0], conditions, ABLATIONS, title=title)
-    E.plot_metric(rows, "jerk_rms", axes[1], conditions, ABLATIONS, ylabel="jerk rms of the EE command (m/s³)",
-                  title="smoothness")
+    E.plot_success(rows, axes[0], conditions, controllers, title=title)
+    E.plot_metric(rows, jerk, axes[1], conditions, controllers, title="smoothness",
+                  ylabel={"jerk_rms": "jerk rms of the EE command (m/s³)",
+                          "jerk_action": "jerk rms of the action (caps/s²)"}[jerk])
     if path_length:
-        E.plot_metric(rows, "path_length", axes[2], conditions, ABLATIONS, ylabel="EE path length (m)",
+        E.plot_metric(rows, "path_length", axes[2], conditions, controllers, ylabel="EE path length (m)",
                       title="path length")
     fig.tight_layout()
     plt.show()
@@ -188,8 +189,9 @@ print(summary_table(abl))
 # The sum is *smoother* than the steepest rule here (jerk rms 8–12 against 15–18 m/s³):
 # eq. 4 moves one action group per tick, so the EE command stops or restarts at the
 # speed cap whenever the hand takes its turn; the sum moves both groups at once and
-# changes direction gradually. The paper reports the opposite for its sum; we report
-# what we measure. The next cells let you see it.
+# changes direction gradually. The paper reports the opposite for its sum; the next
+# cells show where the difference comes from, and that the paper's finding returns
+# under the paper's own control law.
 #
 # ### Where the steepest rule's jerk comes from
 #
@@ -258,6 +260,82 @@ plt.show()
 # is smoother because eq. 4 makes the hand and the EE take turns and switches paths at
 # the speed cap; its own conflicting gradients do not make it jerky.
 #
+# ### Without the step adaptation: the paper's control law
+#
+# That sum is smooth because of a piece of ours. Eq. 3 runs at the speed cap, and our
+# controller halves the step of an action part (linear, angular, hand) whenever the
+# same path reverses its direction (`controller.step_scale`, the rule of Rprop); the
+# authors' code moves at constant speed. For the sum, which descends one function, every
+# reversal counts. Its hand gradient is a sum of many small terms of changing sign, so
+# at the cap the hand would chatter open and shut at full rate; the adaptation shrinks
+# those steps to 1/32. The `-plain` controllers (`aicon-plain`, `aicon-sum-plain`) leave
+# the adaptation out, everything else equal. One nominal run of each, and of each rule
+# with the adaptation, as above:
+
+# %%
+PLAIN = ["aicon-plain", "aicon-sum-plain"]
+plain_runs = {c: run_episode(c, nominal_sc, seed=JERK_SEEDS[0], target=nominal_target) for c in PLAIN}
+step_runs = {c: jerk_runs[(c, JERK_SEEDS[0])] for c in ("aicon", "aicon-sum")} | plain_runs
+for c, log in step_runs.items():
+    m = log.meta["motion"]
+    print(f"{c:16s} {'opened' if log.success else 'FAILED'} in {log.t_end:4.1f} s | jerk rms: EE "
+          f"{m['jerk_rms']:5.1f} m/s³, rotation {m['jerk_rms_ang']:5.1f} rad/s³, hand {m['jerk_rms_hand']:6.0f} /s³ "
+          f"| whole action {m['jerk_action']:5.0f} caps/s²")
+
+# %% [markdown]
+# The hand command of the four runs (1/s; the cap is 2/s):
+
+# %%
+fig, axes = plt.subplots(2, 2, figsize=(12, 4.5), sharex=True, sharey=True)
+for ax, (c, log) in zip(axes.T.ravel(), step_runs.items()):
+    ax.plot(log.column("t"), log.column("a_hand"), lw=0.6, color="tab:purple")
+    ax.set_title(f"{c}: hand jerk rms {log.meta['motion']['jerk_rms_hand']:.0f} /s³", fontsize=10)
+for ax in axes[:, 0]:
+    ax.set_ylabel("a_hand (1/s)")
+for ax in axes[1]:
+    ax.set_xlabel("time (s)")
+fig.tight_layout()
+plt.show()
+
+# %% [markdown]
+# The same ablation conditions (20 trials per cell) and the nominal, uncertain and
+# heavy-disturbance conditions (100 trials per cell), run with both plain
+# controllers: the committed results of
+# `evaluate --controllers aicon-plain aicon-sum-plain ...` (commands at the end). The
+# jerk here is that of the whole action, each part in units of its cap (linear / 0.06 m/s,
+# angular / 0.15 rad/s, hand / 2 /s), so that a chattering hand or wrist counts:
+
+# %%
+plain_rows = E.load_results(PRECOMPUTED / "fig6-plain") + E.load_results(PRECOMPUTED / "fig6-plain-info")
+PLAIN_CONDS = [*ABLATION_CONDITIONS, "nominal", "uncertain", "heavy-disturbance"]
+print_counts(plain_rows, PLAIN, PLAIN_CONDS)
+plot_ablation(plain_rows, PLAIN_CONDS, "without the step adaptation: success", path_length=False,
+              controllers=PLAIN, jerk="jerk_action")
+
+# %%
+print(summary_table(plain_rows))
+
+# %% [markdown]
+# Without the adaptation the paper's finding appears. The sum's whole action is jerkier
+# in every one of the 420 paired trials (2208–2936 against 1216–2033 caps/s² per cell):
+# its hand chatters (hand jerk 2838–3719 against 406–565 /s³, higher in every pair) and
+# so does its wrist (rotation jerk higher in 392 of the 420 pairs). Its EE's travel is
+# not jerkier (36–56 against 34–43 m/s³, higher in 157 of the 420 pairs). And it fails
+# more: 112 against 120 of the 120 start and task trials (start-right 60 %), 288
+# against 294 of the 300 nominal, uncertain and heavy-disturbance trials (heavy 89 %
+# against 95 %).
+#
+# The adaptation is not a trick in the steepest rule's favour: without it, nominal seed
+# 61 stalls (the EE dithers around the grasp pose at the cap, and the dither's gradient
+# beats the hand's, so the hand never closes) and the heavy disturbance drops from 98 %
+# to 95 %. With it, both rules' actions are smoother, the steepest rule's 3–4 times
+# (402–515 caps/s² per cell), the sum's about 10 times (220–301): the sum's jerk was
+# the chatter of reversals, which the adaptation damps, while most of the steepest
+# rule's is the hand and the EE taking turns, which it cannot. So the sum's jerk in the
+# paper is what summing does under a control law that moves at constant speed; with
+# a step that shrinks on reversals the sum is the smoother rule (lower action jerk in 315
+# of the 320 paired trials of fig. 6 and fig6-info) and still fails more.
+#
 # ## Ablations where information is needed
 #
 # The heavy disturbance of fig. 5 is such a task: the drawer is taken out of the hand,
@@ -303,6 +381,12 @@ plot_ablation(info, INFO_CONDS, "ablations where information is needed: success"
 #     python -m aicon_lite.drawer evaluate --controllers aicon aicon-sum aicon-reduced \
 #         --conditions uncertain heavy-disturbance \
 #         --trials 100 --seed 0 --log-every 25 --out data/drawer/eval/fig6-info
+#     python -m aicon_lite.drawer evaluate --controllers aicon-plain aicon-sum-plain \
+#         --conditions start-left start-right start-up task-open10 task-open30 task-close \
+#         --trials 20 --seed 0 --log-every 25 --out data/drawer/eval/fig6-plain
+#     python -m aicon_lite.drawer evaluate --controllers aicon-plain aicon-sum-plain \
+#         --conditions nominal uncertain heavy-disturbance \
+#         --trials 100 --seed 0 --log-every 25 --out data/drawer/eval/fig6-plain-info
 #
 # A trial takes 1–6 s of CPU (a failing one runs to the 30 s time limit), so the first
 # command is about 1200 trials ≈ 30–60 min on 2 cores.
