@@ -297,7 +297,7 @@ def drawer_summary(run: DrawerRun) -> str:
     jerk = log.meta.get("motion", {}).get("jerk_action", float("nan"))
     return (f"{run.mode}, passive={list(run.passive)}{steps}, prior σ = {run.prior_sigma * 100:.0f} cm, pixel noise "
             f"{run.pixel_std:.1f} px: {ok}, q = {log.final_q * 100:.1f} cm at t = {log.t_end:.1f} s, action jerk "
-            f"{jerk:.0f} /s² | winning paths: {shares}")
+            f"{jerk:.0f} caps/s² | winning paths: {shares}")
 
 
 class DrawerPanel(InterconnectionPanel):

@@ -176,8 +176,8 @@ print(summary_table(abl))
 # What our simulation shows at 20 trials per cell (`data/drawer/eval/fig6/summary.md`,
 # loaded above in full mode; every cell draws the cabinet pose per seed): the full
 # system succeeds in 95 % / 100 % / 100 % of the three starts and in all trials of the
-# three tasks (119 of 120; start-left seed 2, which every variant fails, is an
-# overconfident depth fix of the rolled camera); `sum` in 114 of 120 (95 / 80 / 100 % on
+# three tasks (119 of 120; start-left seed 2, which every variant with the step
+# adaptation below fails, is an overconfident depth fix of the rolled camera); `sum` in 114 of 120 (95 / 80 / 100 % on
 # the starts, 95–100 % on the tasks: its other failures stop the pull 2–9 cm short, where
 # summed paths conflict); `reduced` in 119 of 120, with the same successes as the full
 # system trial for trial (109 of the 120 trials end at the identical opening). That is the
@@ -268,7 +268,7 @@ plt.show()
 # authors' code moves at constant speed. For the sum, which descends one function, every
 # reversal counts. Its hand gradient is a sum of many small terms of changing sign, so
 # at the cap the hand would chatter open and shut at full rate; the adaptation shrinks
-# those steps to 1/32. The `-plain` controllers (`aicon-plain`, `aicon-sum-plain`) leave
+# those steps, down to as little as 1/32. The `-plain` controllers (`aicon-plain`, `aicon-sum-plain`) leave
 # the adaptation out, everything else equal. One nominal run of each, and of each rule
 # with the adaptation, as above:
 
@@ -316,26 +316,31 @@ plot_ablation(plain_rows, PLAIN_CONDS, "without the step adaptation: success", p
 print(summary_table(plain_rows))
 
 # %% [markdown]
-# Without the adaptation the paper's finding appears. The sum's whole action is jerkier
-# in every one of the 420 paired trials (2208–2936 against 1216–2033 caps/s² per cell):
-# its hand chatters (hand jerk 2838–3719 against 406–565 /s³, higher in every pair) and
-# so does its wrist (rotation jerk higher in 392 of the 420 pairs). Its EE's travel is
-# not jerkier (36–56 against 34–43 m/s³, higher in 157 of the 420 pairs). And it fails
-# more: 112 against 120 of the 120 start and task trials (start-right 60 %), 288
-# against 294 of the 300 nominal, uncertain and heavy-disturbance trials (heavy 89 %
-# against 95 %).
+# Without the adaptation the sum is the jerkier rule again, in the hand and the wrist
+# rather than in the EE's travel. Its whole action's jerk is higher in every one of the
+# 420 paired trials (2208–2936 against 1216–2033 caps/s² per cell): its hand chatters
+# (hand jerk 2838–3719 against 406–565 /s³, higher in every pair) and so does its wrist
+# (rotation jerk higher in 392 of the 420 pairs). The EE's linear jerk is not
+# consistently higher (36–56 against 34–43 m/s³ per cell; higher in 157 of the 420
+# pairs: 68 of the 120 start and task pairs, 89 of the 300 others). The paper says only
+# "unstable, jerky behavior", not of which part. And the sum fails more: 112 against
+# 120 of the 120 start and task trials (start-right 60 %), 288 against 294 of the 300
+# nominal, uncertain and heavy-disturbance trials (heavy 89 % against 95 %).
 #
-# The adaptation is not a trick in the steepest rule's favour: without it, nominal seed
-# 61 stalls (the EE dithers around the grasp pose at the cap, and the dither's gradient
-# beats the hand's, so the hand never closes) and the heavy disturbance drops from 98 %
-# to 95 %. With it, both rules' actions are smoother, the steepest rule's 3–4 times
-# (402–515 caps/s² per cell), the sum's about 10 times (220–301): the sum's jerk was
+# The adaptation earns its place in the main controller on its own: it makes both
+# rules' actions smoother, the steepest rule's 3–5 times (402–515 caps/s² per cell),
+# the sum's about 10 times (220–301), and the steepest rule stalls less (the opening
+# still 0 at the time limit in 1 against 3 of the 420 trials: nominal seed 61 ends at
+# the grasp pose with the hand stopped half closed, the EE dithering around the pose;
+# start-left seed 2 goes the other way). Success is otherwise about even (on matched
+# trials 6 failures only without the adaptation, 3 only with it). The sum's jerk was
 # the chatter of reversals, which the adaptation damps, while most of the steepest
-# rule's is the hand and the EE taking turns, which it cannot. So the sum's jerk in the
-# paper is what summing does under a control law that moves at constant speed; with
-# a step that shrinks on reversals the sum is the smoother rule (lower action jerk in 315
-# of the 320 paired trials of fig. 6 and fig6-info) and still fails more.
-#
+# rule's is the hand and the EE taking turns, which it cannot. So the paper's jerky sum
+# is consistent with what summing does here at constant speed; with a step that shrinks
+# on reversals the sum is the smoother rule (lower action jerk in 315 of the 320 paired
+# trials of fig. 6 and fig6-info) and still fails more.
+
+# %% [markdown]
 # ## Ablations where information is needed
 #
 # The heavy disturbance of fig. 5 is such a task: the drawer is taken out of the hand,

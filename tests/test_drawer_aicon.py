@@ -168,11 +168,15 @@ def test_action_jerk_of_quadratic_commands_is_their_constant_third_derivative():
 def test_plain_controllers_step_at_the_cap(nominal_log):
     """``-plain``: eq. 3 at the cap without :func:`step_scale` -- every linear command that
     moves is at the speed cap; the adaptive controller's steps are smaller where a path's
-    direction reverses (around the grasp pose)."""
-    assert AiconController.named("aicon-sum-plain").mode == AiconController.named("aicon-sum").mode
+    direction reverses (around the grasp pose). The plain sum's hand chatters: its summed
+    gradient flips sign tick by tick during the approach, and nothing damps the steps."""
+    sum_plain = AiconController.named("aicon-sum-plain")
+    assert sum_plain.mode == AiconController.named("aicon-sum").mode and not sum_plain.step_adapt
     assert not AiconController.named("aicon-plain").step_adapt and AiconController.named("aicon").step_adapt
     sc, _ = condition("nominal")
     plain = run_episode("aicon-plain", sc, seed=0, time_limit=8.0)
+    hand = np.asarray(run_episode("aicon-sum-plain", sc, seed=0, time_limit=2.0).column("a_hand"))
+    assert np.sum(np.diff(np.sign(hand)) != 0) > 20 and np.max(np.abs(hand)) == pytest.approx(N.HAND_RATE)  # chatter
     for log, at_cap in ((plain, True), (nominal_log, False)):
         speed = np.linalg.norm(np.asarray(log.column("a_ee"), float)[:, :3], axis=1)
         moving = speed[speed > 1e-6]

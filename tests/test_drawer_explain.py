@@ -130,8 +130,10 @@ def test_drawer_panel_reruns_on_every_change():
     panel.adapt.value = False                      # the sum at the cap: its hand chatters
     assert panel.text.startswith("sum, passive=[], plain steps") and not panel.last.step_adapt
     assert panel.last.log.meta["motion"]["jerk_action"] > 2 * jerk_sum
-    assert f"action jerk {panel.last.log.meta['motion']['jerk_action']:.0f} /s²" in panel.text
+    assert f"action jerk {panel.last.log.meta['motion']['jerk_action']:.0f} caps/s²" in panel.text
+    assert any(panel.adapt in getattr(w, "children", ()) for w in panel.widget.children)  # shown
     panel.adapt.value = True
+    assert panel.last.log.meta["motion"]["jerk_action"] == jerk_sum       # the same run again
     panel.prior.value = 0.1
     assert "prior σ = 10 cm" in panel.text
     plt.close("all")

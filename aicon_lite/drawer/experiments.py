@@ -240,7 +240,7 @@ def summary_table(rows) -> str:
         groups.setdefault((r["controller"], r["condition"]), []).append(r)
     lines = ["| controller | condition | N | success | 95% CI (Wilson) | mean time s | path m | jerk rms "
              "| jerk² at hand starts/stops | jerk² at path switches | jerk rms off hand starts/stops "
-             "| rotation jerk rms | hand jerk rms | action jerk rms (caps) "
+             "| rotation jerk rms | hand jerk rms | action jerk rms (caps/s²) "
              "| cos(steepest, sum) < 0.9 |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for (c, cond), rs in sorted(groups.items()):
         k = sum(r["success"] for r in rs)
