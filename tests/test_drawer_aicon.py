@@ -139,10 +139,12 @@ def test_motion_metrics_use_every_tick_not_the_thinned_log():
     assert len(thin.ticks) < len(full.ticks) // 5
     col = {k: [t[k] for t in full.ticks] for k in ("t", "a_ee", "a_hand", "path")}
     ref = motion_metrics(col["t"], [t["ee"][:3] for t in full.ticks], col["a_ee"], col["a_hand"], col["path"])
+    bare = type(full)(**{**full.to_dict(), "meta": {}})    # e.g. a log written by other code
     for key in ("path_length", "jerk_rms", "accel_rms", "jerk_rms_off_hand", "jerk_share_hand", "jerk_share_path",
                 "jerk_rms_ang", "jerk_rms_hand", "jerk_action"):
         assert thin.summary()[key] == pytest.approx(full.summary()[key], rel=1e-9)
         assert full.summary()[key] == pytest.approx(ref[key], rel=1e-4)   # the log rounds to 6 digits
+        assert bare.summary()[key] == pytest.approx(ref[key], rel=1e-4)   # no meta: from the ticks alone
     assert full.summary()["path_length"] > 0.05
     assert 0.0 <= full.summary()["align_sum_below_0.9"] <= 1.0 and -1.0 <= full.summary()["align_sum_median"] <= 1.0
 

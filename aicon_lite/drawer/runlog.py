@@ -175,6 +175,7 @@ class RunLog:
         if "motion" in self.meta:
             out.update(self.meta["motion"])
         elif self.ticks and "ee" in self.ticks[0]:
-            out.update(motion_metrics([t["t"] for t in self.ticks], [t["ee"][:3] for t in self.ticks],
-                                      [t["a_ee"] for t in self.ticks]))
+            hand = [self.column(k) for k in ("a_hand", "path")] if {"a_hand", "path"} <= self.ticks[0].keys() \
+                else [None, None]
+            out.update(motion_metrics(self.column("t"), [t["ee"][:3] for t in self.ticks], self.column("a_ee"), *hand))
         return out
