@@ -73,7 +73,6 @@ def merge_streams(outputs) -> list:
             streams[o["name"]]["text"] += o["text"]
             continue
         if o.get("output_type") == "stream":
-            o = nbformat.from_dict(dict(o))
             streams[o["name"]] = o
         out.append(o)
     return out

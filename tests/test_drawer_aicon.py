@@ -172,6 +172,10 @@ def test_plain_controllers_step_at_the_cap(nominal_log):
     moves is at the speed cap; the adaptive controller's steps are smaller where a path's
     direction reverses (around the grasp pose). The plain sum's hand chatters: its summed
     gradient flips sign tick by tick during the approach, and nothing damps the steps."""
+    from aicon_lite.drawer.controller import CONTROLLERS
+    from aicon_lite.drawer.experiments import CONTROLLER_NAMES
+
+    assert set(CONTROLLERS) <= set(CONTROLLER_NAMES)   # the CLI (no JAX import) offers every variant
     sum_plain = AiconController.named("aicon-sum-plain")
     assert sum_plain.mode == AiconController.named("aicon-sum").mode and not sum_plain.step_adapt
     assert not AiconController.named("aicon-plain").step_adapt and AiconController.named("aicon").step_adapt

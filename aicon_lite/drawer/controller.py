@@ -39,7 +39,10 @@ from ..core.select import MODES, descend
 from . import network as N
 from .fastpaths import FastDecider
 
-CONTROLLERS = ("aicon", "aicon-sum", "aicon-reduced", "aicon-plain", "aicon-sum-plain")
+#: the named AICON controllers and their settings (the ablations of fig. 6; ``-plain``: no step adaptation)
+VARIANTS = {"aicon": {}, "aicon-sum": {"mode": "sum"}, "aicon-reduced": {"passive": N.REDUCED},
+            "aicon-plain": {"step_adapt": False}, "aicon-sum-plain": {"mode": "sum", "step_adapt": False}}
+CONTROLLERS = tuple(VARIANTS)
 NAME = {"steepest": "aicon", "sum": "aicon-sum"}
 
 
@@ -114,10 +117,8 @@ class AiconController:
 
     @classmethod
     def named(cls, name: str, seed: int = 0, target: float = N.TARGET_Q) -> "AiconController":
-        kw = {"aicon": {}, "aicon-sum": {"mode": "sum"}, "aicon-reduced": {"passive": N.REDUCED},
-              "aicon-plain": {"step_adapt": False}, "aicon-sum-plain": {"mode": "sum", "step_adapt": False}}
-        if name in kw:
-            return cls(seed=seed, target=target, **kw[name])
+        if name in VARIANTS:
+            return cls(seed=seed, target=target, **VARIANTS[name])
         raise ValueError(f"unknown AICON controller {name!r}; choose from {CONTROLLERS}")
 
     def path_labels(self) -> list[str]:

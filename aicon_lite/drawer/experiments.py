@@ -228,10 +228,16 @@ def evaluate(controllers, conditions, trials: int, seed: int = 0, out: str | Pat
     return rows
 
 
-def _cell(rows, key: str, fmt: str) -> str:
-    """Mean of a per-trial metric over the rows that have it (NaN-free), formatted; '-' if none."""
+def _mean(rows, key: str) -> float:
+    """Mean of a per-trial metric over the rows that have it (None and NaN left out); NaN if none."""
     x = [r[key] for r in rows if r.get(key) is not None and np.isfinite(r[key])]
-    return fmt.format(float(np.mean(x))) if x else "-"
+    return float(np.mean(x)) if x else float("nan")
+
+
+def _cell(rows, key: str, fmt: str) -> str:
+    """:func:`_mean`, formatted; '-' if no row has the metric."""
+    m = _mean(rows, key)
+    return fmt.format(m) if np.isfinite(m) else "-"
 
 
 def summary_table(rows) -> str:
@@ -307,8 +313,7 @@ def plot_results(rows, out: Path) -> None:
             p = [np.mean([x["success"] for x in groups[cd].get(c, [])] or [np.nan]) for cd in conds]
             axes[0].bar(np.arange(len(conds)) + i * w, p, w, label=c)
             for ax, key in zip(axes[1:], ("jerk_rms", "jerk_action")):
-                j = [np.nanmean([np.nan if x.get(key) is None else x[key] for x in groups[cd].get(c, [])] or [np.nan])
-                     for cd in conds]
+                j = [_mean(groups[cd].get(c, []), key) for cd in conds]
                 ax.bar(np.arange(len(conds)) + i * w, j, w, label=c)
         _label_bars(axes, conds, w, ["success rate", "EE jerk rms (m/s^3)", "action jerk rms (caps/s^2)"])
         axes[0].set_title("fig. 6: ablations")

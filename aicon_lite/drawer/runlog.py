@@ -46,7 +46,8 @@ def motion_metrics(t, ee_pos, a_ee, a_hand=None, path=None) -> dict:
     (``jerk_action``, 1/s^2: linear / 0.06 m/s, angular / 0.15 rad/s, hand / 2 /s), so that
     a hand or wrist chattering back and forth counts as the jerky behaviour it is."""
     p = np.asarray(ee_pos, float)
-    v = np.asarray(a_ee, float)[:, :3] if len(a_ee) else np.zeros((0, 3))
+    a = np.asarray(a_ee, float) if len(a_ee) else np.zeros((0, 3))
+    v = a[:, :3]
     dt = float(np.diff(t).mean()) if len(t) > 1 else 0.04
     out = {"path_length": float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()) if len(p) > 1 else 0.0,
            "jerk_rms": 0.0, "accel_rms": 0.0}
@@ -54,15 +55,14 @@ def motion_metrics(t, ee_pos, a_ee, a_hand=None, path=None) -> dict:
         rms = lambda x: float(np.sqrt(_jerk_sq(x, dt).mean()))  # noqa: E731
         out["jerk_rms"] = rms(v)
         out["accel_rms"] = float(np.sqrt(((np.diff(v, axis=0) / dt) ** 2).sum(axis=1).mean()))
-        a6 = np.asarray(a_ee, float)
-        if a6.ndim == 2 and a6.shape[1] >= 6:
-            out["jerk_rms_ang"] = rms(a6[:, 3:6])
+        if a.shape[1] >= 6:
+            out["jerk_rms_ang"] = rms(a[:, 3:6])
         if a_hand is not None:
             from .network import HAND_RATE, V_MAX, W_MAX
             h = np.asarray(a_hand, float).reshape(-1, 1)
             out["jerk_rms_hand"] = rms(h)
             if "jerk_rms_ang" in out:
-                out["jerk_action"] = rms(np.hstack([a6[:, :3] / V_MAX, a6[:, 3:6] / W_MAX, h / HAND_RATE]))
+                out["jerk_action"] = rms(np.hstack([v / V_MAX, a[:, 3:6] / W_MAX, h / HAND_RATE]))
         if a_hand is not None and path is not None:
             js = jerk_sources(t, a_ee, a_hand, path)
             out.update(jerk_share_hand=js["share_hand_switch"], jerk_share_path=js["share_path_switch"],
