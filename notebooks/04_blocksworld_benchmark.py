@@ -12,7 +12,7 @@
 # # 04 · The Blocks World benchmark (paper fig. 2c)
 #
 # *Paper §IV-C.* The paper set: 130 seeded random problems, 10–30 blocks, initial
-# tower counts spread over 1–15, uniform random goals (`data/blocksworld/paper_set.json`,
+# tower counts spread over 1–15, uniform random goals (`aicon_lite/data/blocksworld/paper_set.json`,
 # built by `aicon_lite.blocksworld.problems`). Every method's plans are validated
 # independently and compared with the exact optimum (misplaced blocks + a minimum
 # feedback vertex set of the deadlock graph):

@@ -27,7 +27,7 @@
 # %%
 import matplotlib.pyplot as plt
 
-from aicon_lite import DATA_DIR, fast_mode
+from aicon_lite import RESULTS_DIR, fast_mode
 from aicon_lite.drawer import explain as E
 from aicon_lite.drawer.experiments import ABLATION_CONDITIONS, CONDITIONS, CONTROLLER_NAMES, summary_table
 
@@ -41,7 +41,7 @@ ABL_CONDS = ["start-up", "task-open10"] if FAST else list(ABLATION_CONDITIONS)
 ABL_TRIALS = 1 if FAST else 5
 INFO_CONDS = ["heavy-disturbance"] if FAST else ["uncertain", "heavy-disturbance"]
 WORKERS = 1 if FAST else None  # fast: in this kernel (spawning workers costs more than it saves on 2 cores)
-PRECOMPUTED = DATA_DIR / "drawer" / "eval"  # optional: full-size results.json written by the commands below
+PRECOMPUTED = RESULTS_DIR / "drawer" / "eval"  # optional: full-size results.json written by the commands below
 print("controllers:", COMPARE, "| conditions:", CONDS, "| trials:", TRIALS)
 print("ablations:", ABLATIONS, "| conditions:", ABL_CONDS, "| trials:", ABL_TRIALS)
 
@@ -51,7 +51,7 @@ def trials(name, controllers, conditions, n):
     d = PRECOMPUTED / name
     if not FAST and (d / "results.json").exists():
         rows = E.load_results(d)
-        print("loaded", len(rows), "precomputed trials from", d.relative_to(DATA_DIR.parent))
+        print("loaded", len(rows), "precomputed trials from", d.relative_to(RESULTS_DIR.parent))
         return rows
     return E.run_evaluation(controllers, conditions, n, seed=0, workers=WORKERS)[0]
 

@@ -1,10 +1,11 @@
 """US / GN1 baselines, the exact optimal solver (vs BFS) and the validator."""
 import re
 from itertools import product
-from pathlib import Path
 
 import numpy as np
 import pytest
+
+from aicon_lite import DATA_DIR
 
 from aicon_lite.blocksworld.baselines import constructive_moves, gn1_plan, us_plan
 from aicon_lite.blocksworld.generate import enumerate_states, random_state, random_state_k
@@ -14,7 +15,7 @@ from aicon_lite.blocksworld.problems import load_problems
 from aicon_lite.blocksworld.state import check_goal
 from aicon_lite.blocksworld.validate import validate_plan
 
-DATA = Path(__file__).resolve().parents[1] / "data" / "blocksworld"
+DATA = DATA_DIR / "blocksworld"
 
 
 def _partial(goal, rng, p=0.4):

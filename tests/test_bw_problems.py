@@ -1,12 +1,13 @@
 """Blocks World states, generators and problem files."""
 import json
-from pathlib import Path
 from collections import Counter
 from functools import lru_cache
 
 import numpy as np
 import pytest
 from scipy.stats import chisquare
+
+from aicon_lite import DATA_DIR
 
 from aicon_lite.blocksworld.generate import (completions, count_states, enumerate_states, lah,
                                              random_state, random_state_k)
@@ -17,7 +18,7 @@ from aicon_lite.blocksworld.state import (apply_move, check_goal, check_problem,
                                           legal_moves, n_towers, towers)
 
 
-DATA = Path(__file__).resolve().parents[1] / "data" / "blocksworld"
+DATA = DATA_DIR / "blocksworld"
 
 
 # ---------------------------------------------------------------- state.py

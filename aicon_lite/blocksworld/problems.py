@@ -10,7 +10,7 @@ kept in :attr:`Problem.extra` and otherwise ignored.  Every error is a
 ``ValueError`` naming the source and the problem id (or index).
 
 Benchmark sets (:func:`build_benchmark_sets`, seeded, written to
-``data/blocksworld/``):
+``aicon_lite/data/blocksworld/``):
 
 * ``paper_set.json`` -- 130 problems, 10-30 blocks, initial states uniform
   among those with ``k`` towers, ``k`` cycling through 1..15 (capped at

@@ -27,7 +27,7 @@ def subcommand(name: str, help: str, add_arguments: Callable, run: Callable) -> 
 # ------------------------------------------------------------------ scripted
 def _scripted_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scenario", default="default",
-                   help="scenario JSON file, or a name in data/drawer/ (default: default)")
+                   help="scenario JSON file, or the name of a shipped scenario (default: default)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--seeds", type=int, default=1, help="run seeds S .. S+N-1 (default 1)")
     p.add_argument("--video", default=None, help="write an mp4 (or .gif) of the first seed")

@@ -8,7 +8,7 @@ trials over processes with a progress bar and writes per-trial JSON, ``summary.m
 (success rate with 95 % Wilson intervals, time, path length, jerk, and how often the
 summed gradient points away from the steepest) and the plots of figs. 5c/5d and 6.
 
-Conditions (:data:`CONDITIONS`): the world's scenario files ``data/drawer/*.json``
+Conditions (:data:`CONDITIONS`): the world's scenario files ``aicon_lite/data/drawer/*.json``
 (nominal = ``default`` with the cabinet pose drawn per seed as in ``randomized``,
 ``uncertain``, ``light``, ``heavy``), plus the fig. 6 starts and tasks defined here
 (:data:`ABLATION_CONDITIONS`, :func:`condition`; each also draws the cabinet pose per
@@ -369,7 +369,7 @@ def bench_aicon(ticks: int = 200, seed: int = 0) -> dict:
 # ------------------------------------------------------------------ CLI (registered into python -m aicon_lite.drawer)
 def _run_args(p) -> None:
     p.add_argument("--controller", choices=CONTROLLER_NAMES, default="aicon")
-    p.add_argument("--scenario", default="default", help="scenario JSON file, a data/drawer name, or a condition name")
+    p.add_argument("--scenario", default="default", help="scenario JSON file, a shipped scenario name, or a condition name")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", default="run.json")
     p.add_argument("--video", default=None)

@@ -49,7 +49,10 @@ DRAWER_MASS = 2.0
 #: The handle bar stands this far (m) in front of the drawer face.
 HANDLE_STANDOFF = 0.05
 
-DATA_DIR = Path(__file__).resolve().parents[2] / "data" / "drawer"
+from .. import DATA_DIR as _PACKAGE_DATA
+
+#: Scenario files shipped with the package.
+DATA_DIR = _PACKAGE_DATA / "drawer"
 
 
 def _finite(name: str, values) -> None:
@@ -368,7 +371,7 @@ def _from_dict(cls, d: dict, prefix: str):
 
 
 def load_scenario(name_or_path: str | Path) -> Scenario:
-    """Load ``data/drawer/<name>.json`` by short name, or any JSON file by path."""
+    """Load a shipped scenario by short name (``aicon_lite/data/drawer/<name>.json``), or any JSON file by path."""
     p = Path(name_or_path)
     if not p.suffix and not p.exists():
         p = DATA_DIR / f"{name_or_path}.json"
