@@ -199,13 +199,15 @@ def _grasp_measurement(g: Gaussian, x_ee_: Array, z_grip: Array, calib: Array, p
     return E.iekf_update(g, p - par.grasp_offset * n, lambda y: y, Rm, z_grip, 1.0, iters=1)
 
 
-def _camera_noise(a: Array, b: Array, share: Array, f: Array, par: DrawerParams) -> Array:
+def _camera_noise(a: Array, b: Array, share: Array, f: Array, depth: Array, par: DrawerParams) -> Array:
     """Bearing noise (2, 2) of the centroid: pixel noise, inflated for correlated errors over
-    ``corr_ticks``, plus a model error along the visible segment."""
+    ``corr_ticks``, a model error along the visible segment, and one of the bar's apparent
+    thickness (capsule ends, the width of the mask), which grows as the camera comes close."""
     pix = (par.pix_std / f) ** 2 * par.corr_ticks
+    thick = (par.cap_model * par.bar_radius / jnp.maximum(depth, 0.02)) ** 2
     d = b - a
     along = par.seg_model * share * d
-    return pix * jnp.eye(2) + jnp.outer(along, along) + 1e-10 * jnp.eye(2)
+    return (pix + thick) * jnp.eye(2) + jnp.outer(along, along)
 
 
 def handle(x_prev: Array, P_prev: Array, x_kin_prev: Array, a_ee: Array, x_ee_: Array, w_cam_: Array,
@@ -224,7 +226,7 @@ def handle(x_prev: Array, P_prev: Array, x_kin_prev: Array, a_ee: Array, x_ee_: 
             return G.segment_view(y, axis, x_ee_, calib, par.bar_half)[0]
 
         _, share, a, b = G.segment_view(g.mean, axis, x_ee_, calib, par.bar_half)
-        Rc = _camera_noise(a, b, share, f, par)
+        Rc = _camera_noise(a, b, share, f, G.to_cam(g.mean, x_ee_, calib)[2], par)
     else:
         # a decision predicts the information of the next view: the centre's bearing, with a bar
         # cut by the image border counted as noise along its visible segment (cheap to differentiate)
@@ -232,7 +234,9 @@ def handle(x_prev: Array, P_prev: Array, x_kin_prev: Array, a_ee: Array, x_ee_: 
             return G.project(G.to_cam(y, x_ee_, calib))
 
         _, share, a, b = jax.lax.stop_gradient(G.segment_view(g.mean, axis, x_ee_, calib, par.bar_half))
-        Rc = _camera_noise(a, b, share, f, par) + jnp.outer(0.5 * (1.0 - share) * (b - a), 0.5 * (1.0 - share) * (b - a))
+        depth = jax.lax.stop_gradient(G.to_cam(g.mean, x_ee_, calib)[2])
+        cut = 0.5 * (1.0 - share) * (b - a)
+        Rc = _camera_noise(a, b, share, f, depth, par) + jnp.outer(cut, cut)
     g = E.robust_update(g, z_cam, centroid, Rc, w_cam_, real, par.outlier_prior, par.outlier_std, par.iekf_iters)
     if real:
         # segment perception: the bearing of the visible end of a bar cut by a side of the image
@@ -243,7 +247,9 @@ def handle(x_prev: Array, P_prev: Array, x_kin_prev: Array, a_ee: Array, x_ee_: 
             z = jnp.maximum(G.to_cam(y, x_ee_, calib)[2], 0.02)
             return e + end_side * par.bar_radius / z * d / jnp.sqrt(d @ d + 1e-12) * jnp.sign(d[0] + 1e-12)
 
-        Re = (par.pix_std / f) ** 2 * par.corr_ticks * jnp.eye(2)
+        depth = G.to_cam(g.mean, x_ee_, calib)[2]
+        Re = ((par.pix_std / f) ** 2 * par.corr_ticks + (par.cap_model * par.bar_radius / jnp.maximum(depth, 0.02)) ** 2) \
+            * jnp.eye(2)
         g = E.robust_update(g, z_end, end, Re, jnp.abs(end_side), real, par.outlier_prior, par.outlier_std,
                             par.iekf_iters)
     return g.mean, g.cov + par.sig_min * jnp.eye(3)
@@ -264,8 +270,8 @@ def kin(k_prev: Array, P_prev: Array, a_ee: Array, x_drawer_prev: Array, Sigma_d
     the axis; process noise on the axis and ``q`` while grasped, on ``p`` while free, on
     ``q`` once when the grasp is lost (estimation ticks only: in decisions a noise that grew
     with ``p_grasped`` would be a spurious "do not grasp" gradient). Update: the handle
-    estimator's information of this tick (its gain, and its loss of confidence, which
-    widens ``p``); the joint limit ``q >= 0`` by projection.
+    estimator's information of this tick, robustly (a handle found where the joint model does
+    not expect it widens ``p``: the cabinet moved); the joint limit ``q >= 0`` by projection.
     """
     a = G.axis_of(k_prev[0], k_prev[1])
     k = k_prev.at[2].add(w_grasp_prev * par.dt * par.v_max * (a @ a_ee[:3]))
@@ -278,18 +284,18 @@ def kin(k_prev: Array, P_prev: Array, a_ee: Array, x_drawer_prev: Array, Sigma_d
         # gain would split into two large opposite paths (through the prediction's and the
         # posterior's covariance) of which eq. 4 would pick one.
         pred = jax.lax.stop_gradient(pred)
-        gain, _, _ = E.information_increment(pred, post, split=False)
+        gain, _ = E.information_increment(pred, post, split=False)
         return tuple(E.fuse_increment(Gaussian(k, P_prev), handle_of, gain, gain @ x_drawer_, x_drawer_, hold_mean=True))
     wp = w_grasp_prev
     noise = jnp.array([wp * par.q_axis ** 2, wp * par.q_axis ** 2,
                        wp * par.q_q ** 2 + release * par.q_release ** 2 + 1e-9,
                        (1 - wp) * par.q_p ** 2, (1 - wp) * par.q_p ** 2, (1 - wp) * par.q_p ** 2])
     P = P_prev + jnp.diag(noise)
-    gain, di, dP = E.information_increment(pred, post)
-    # confidence the handle estimator lost (the evidence contradicted it): the handle, so the
-    # closed position p, is less certain; q changes only through grasps and releases
-    P = P.at[3:, 3:].add(dP)
-    k, P = E.fuse_increment(Gaussian(k, P), handle_of, gain, di, x_drawer_, hold_mean=False)
+    gain, di = E.information_increment(pred, post)
+    # the cabinet may have moved unnoticed (a light disturbance): p is the part that may be wrong
+    wide = jnp.zeros((6, 6)).at[3:, 3:].set(par.outlier_std ** 2 * jnp.eye(3))
+    k, P = E.robust_fuse_increment(Gaussian(k, P), handle_of, gain, di, x_drawer_, Sigma_drawer, wide,
+                                   par.outlier_prior)
     k = k - P[:, 2] * jnp.minimum(k[2], 0.0) / P[2, 2]
     return k, P + par.sig_min * jnp.eye(6)
 

@@ -154,29 +154,24 @@ def condition(g: Gaussian, likelihood: Callable[[Array], Array], outlier_prior: 
     return collapse(1.0 - contradiction(log_bf, outlier_prior), inlier, out)
 
 
-def information_increment(pred: Gaussian, post: Gaussian, split: bool = True) -> tuple[Array, Array, Array]:
+def information_increment(pred: Gaussian, post: Gaussian, split: bool = True) -> tuple[Array, Array]:
     """What a filter learned between its prediction ``pred`` and its posterior ``post`` (n-D).
 
     In information form the update is ``dI = P_post^-1 - P_pred^-1`` and
-    ``di = P_post^-1 x_post - P_pred^-1 x_pred``. With ``split``, ``dI`` splits into a gain
-    of information (its positive part ``dI+``, with ``di`` projected onto that subspace)
-    and a loss (the filter widened its belief: robust updates, negative evidence),
-    returned as a covariance increase ``dP ~ P_pred dI- P_post`` (first order). Without
-    (a decision: a predicted update only gains) ``dI`` is returned whole and ``dP = 0``.
-    Returns ``(dI+, P+ di, dP)``.
+    ``di = P_post^-1 x_post - P_pred^-1 x_pred``. With ``split`` only the gain of
+    information is kept: the positive part ``dI+`` of ``dI``, with ``di`` projected onto its
+    subspace; where the filter widened its belief (the evidence contradicted it) the
+    receiving filter runs its own test (:func:`robust_fuse_increment`). Without (a decision:
+    a predicted update only gains) ``dI`` is returned whole. Returns ``(dI+, P+ di)``.
     """
     Ipost, Ipred = L.inv(post.cov), L.inv(pred.cov)
     dI = symmetrize(Ipost - Ipred)
     di = Ipost @ post.mean - Ipred @ pred.mean
     if not split:
-        return dI, di, jnp.zeros_like(dI)
+        return dI, di
     lam, V = jnp.linalg.eigh(dI)
     pos = (lam > 0).astype(dI.dtype)
-    gain = (V * (lam * pos)) @ V.T
-    proj = (V * pos) @ V.T
-    loss = (V * (-lam * (1.0 - pos))) @ V.T
-    dP = symmetrize(pred.cov @ loss @ post.cov)
-    return gain, proj @ di, dP
+    return (V * (lam * pos)) @ V.T, ((V * pos) @ V.T) @ di
 
 
 def fuse_increment(g: Gaussian, h: Callable[[Array], Array], gain: Array, di: Array, y_post: Array,
@@ -206,3 +201,22 @@ def fuse_increment(g: Gaussian, h: Callable[[Array], Array], gain: Array, di: Ar
         return Gaussian(x + jax.lax.stop_gradient(K) @ (y_post - h(x)), Pn)
     # the mean: Pn H' (di - M h) = K (M^-1 di - h) in the range of M, written without M^-1
     return Gaussian(x + Pn @ H.T @ (di - gain @ h(x)), Pn)
+
+
+def robust_fuse_increment(g: Gaussian, h: Callable[[Array], Array], gain: Array, di: Array, y_post: Array,
+                          cov_post: Array, wide: Array, outlier_prior: float) -> Gaussian:
+    """:func:`fuse_increment` inside the outlier mixture (estimation ticks).
+
+    The other filter's posterior ``N(y_post, cov_post)`` is compared with what ``g`` predicts
+    for it, ``N(h(x), H P H')``; the alternative is ``g`` with ``wide`` (k, k) added to its
+    covariance (the parts of ``g`` that may have changed unnoticed, e.g. a moved cabinet).
+    Both are fused and collapsed by the :func:`contradiction` of their Bayes factor.
+    """
+    x, P = g
+    H = jax.jacfwd(h)(x)
+    nu = y_post - h(x)
+    l_in = L.log_normal(nu, cov_post + H @ P @ H.T)
+    l_out = L.log_normal(nu, cov_post + H @ (P + wide) @ H.T)
+    inlier = fuse_increment(g, h, gain, di, y_post)
+    out = fuse_increment(Gaussian(x, P + wide), h, gain, di, y_post)
+    return collapse(1.0 - contradiction(l_out - l_in, outlier_prior), inlier, out)
