@@ -181,7 +181,7 @@ def _negative_evidence(g: Gaussian, x_ee_: Array, axis: Array, w_det: Array, z_g
         sweep = jax.nn.sigmoid((par.bar_half + 0.012 - jnp.abs(d[0])) / s) * \
             jax.nn.sigmoid((0.5 * par.max_opening - jnp.abs(d[1])) / s) * jax.nn.sigmoid((tip - d[2]) / s)
         ahead = jax.nn.sigmoid(d[2] / s)
-        _, share, _, _ = G.segment_view(x, axis, x_ee_, calib, par.bar_half)
+        _, share, _, _ = G.segment_view(x, axis, x_ee_, calib, par.bar_half, par.bar_radius)
         z = G.to_cam(x, x_ee_, calib)[2]
         seen = share * jax.nn.sigmoid((z - par.front_min) / 0.01)
         return (1.0 - e_miss * sweep) * (1.0 - e_blk * ahead) * (1.0 - e_nd * (1.0 - par.det_miss) * seen)
@@ -223,9 +223,9 @@ def handle(x_prev: Array, P_prev: Array, x_kin_prev: Array, a_ee: Array, x_ee_: 
 
     if real:
         def centroid(y):
-            return G.segment_view(y, axis, x_ee_, calib, par.bar_half)[0]
+            return G.segment_view(y, axis, x_ee_, calib, par.bar_half, par.bar_radius)[0]
 
-        _, share, a, b = G.segment_view(g.mean, axis, x_ee_, calib, par.bar_half)
+        _, share, a, b = G.segment_view(g.mean, axis, x_ee_, calib, par.bar_half, par.bar_radius)
         Rc = _camera_noise(a, b, share, f, G.to_cam(g.mean, x_ee_, calib)[2], par)
     else:
         # a decision predicts the information of the next view: the centre's bearing, with a bar
@@ -233,7 +233,7 @@ def handle(x_prev: Array, P_prev: Array, x_kin_prev: Array, a_ee: Array, x_ee_: 
         def centroid(y):
             return G.project(G.to_cam(y, x_ee_, calib))
 
-        _, share, a, b = jax.lax.stop_gradient(G.segment_view(g.mean, axis, x_ee_, calib, par.bar_half))
+        _, share, a, b = jax.lax.stop_gradient(G.segment_view(g.mean, axis, x_ee_, calib, par.bar_half, par.bar_radius))
         depth = jax.lax.stop_gradient(G.to_cam(g.mean, x_ee_, calib)[2])
         cut = 0.5 * (1.0 - share) * (b - a)
         Rc = _camera_noise(a, b, share, f, depth, par) + jnp.outer(cut, cut)
@@ -241,7 +241,7 @@ def handle(x_prev: Array, P_prev: Array, x_kin_prev: Array, a_ee: Array, x_ee_: 
     if real:
         # segment perception: the bearing of the visible end of a bar cut by a side of the image
         def end(y):
-            _, _, ea, eb = G.segment_view(y, axis, x_ee_, calib, par.bar_half)
+            _, _, ea, eb = G.segment_view(y, axis, x_ee_, calib, par.bar_half, par.bar_radius)
             e = jnp.where((ea[0] - eb[0]) * end_side > 0, ea, eb)
             d = eb - ea
             z = jnp.maximum(G.to_cam(y, x_ee_, calib)[2], 0.02)
@@ -252,7 +252,7 @@ def handle(x_prev: Array, P_prev: Array, x_kin_prev: Array, a_ee: Array, x_ee_: 
             * jnp.eye(2)
         g = E.robust_update(g, z_end, end, Re, jnp.abs(end_side), real, par.outlier_prior, par.outlier_std,
                             par.iekf_iters)
-    return g.mean, g.cov + par.sig_min * jnp.eye(3)
+    return g.mean, E.floor_diag(g.cov, par.sig_min)
 
 
 # ----------------------------------------------------------------- the kinematic joint
@@ -297,7 +297,7 @@ def kin(k_prev: Array, P_prev: Array, a_ee: Array, x_drawer_prev: Array, Sigma_d
     k, P = E.robust_fuse_increment(Gaussian(k, P), handle_of, gain, di, x_drawer_, Sigma_drawer, wide,
                                    par.outlier_prior)
     k = k - P[:, 2] * jnp.minimum(k[2], 0.0) / P[2, 2]
-    return k, P + par.sig_min * jnp.eye(6)
+    return k, E.floor_diag(P, par.sig_min)
 
 
 # ----------------------------------------------------------------- goal and nominal action

@@ -41,6 +41,11 @@ def symmetrize(P: Array) -> Array:
     return 0.5 * (P + P.T)
 
 
+def floor_diag(P: Array, var_min: float) -> Array:
+    """``P`` with every variance raised to at least ``var_min`` (keeps inverses well conditioned)."""
+    return P + jnp.diag(jax.nn.relu(var_min - jnp.diag(P)))
+
+
 def iekf_update(g: Gaussian, z: Array, h: Callable[[Array], Array], R: Array, weight, real: bool = True,
                 iters: int = 2) -> Gaussian:
     """Weighted iterated EKF update (Gauss-Newton on ``h``), Joseph-form covariance.
@@ -165,8 +170,10 @@ def information_increment(pred: Gaussian, post: Gaussian, split: bool = True) ->
     a predicted update only gains) ``dI`` is returned whole. Returns ``(dI+, P+ di)``.
     """
     Ipost, Ipred = L.inv(post.cov), L.inv(pred.cov)
-    dI = symmetrize(Ipost - Ipred)
-    di = Ipost @ post.mean - Ipred @ pred.mean
+    # written as differences of covariances and means, not of large inverses (float32):
+    # P_post^-1 - P_pred^-1 = P_post^-1 (P_pred - P_post) P_pred^-1
+    dI = symmetrize(Ipost @ (pred.cov - post.cov) @ Ipred)
+    di = Ipost @ (post.mean - pred.mean) + dI @ pred.mean
     if not split:
         return dI, di
     lam, V = jnp.linalg.eigh(dI)

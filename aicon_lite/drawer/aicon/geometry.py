@@ -73,21 +73,24 @@ def _safe(d: Array, eps: float = 1e-9) -> Array:
     return jnp.where(jnp.abs(d) < eps, jnp.where(d < 0, -eps, eps), d)
 
 
-def segment_view(x: Array, axis: Array, x_ee: Array, calib: Array, half: float, z_min: float = 0.02):
-    """The bar (centre ``x``, half length ``half``, across ``axis``) as the in-hand camera sees it.
+def segment_view(x: Array, axis: Array, x_ee: Array, calib: Array, half: float, radius: float,
+                 z_min: float = 0.02):
+    """The bar (centre ``x``, half length ``half``, radius ``radius``, across ``axis``) as the in-hand camera sees it.
 
     The bar's end points are taken to the camera frame, the part behind ``z_min`` is cut
-    off, both ends are projected, and the image segment is clipped to the image (the
-    Liang-Barsky parameters ``s0 <= s <= s1`` of ``p(s) = a + s (b - a)``). The detector's
-    mask centroid is the centroid of the visible part weighted by the bar's image width,
-    which goes as the inverse depth; along a projected line the inverse depth is affine in
-    ``s`` (a property of the perspective projection), so the centroid has a closed form.
-    A bar wholly in view gives (nearly) its centre's bearing; a bar cut by a side of the
-    image gives the centre of its visible part, which still moves with the bar, at half
-    the rate along it.
+    off, both ends are projected, and the image segment is clipped at the image's left and
+    right borders (the Liang-Barsky parameters ``s0 <= s <= s1`` of ``p(s) = a + s (b - a)``).
+    The detector's mask centroid is the centroid of the visible part weighted by the bar's
+    image width, which goes as the inverse depth; along a projected line the inverse depth
+    is affine in ``s`` (a property of the perspective projection), so the centroid has a
+    closed form. Across the bar (image ``v``; the bar lies about horizontally in the image)
+    the mask is a band of the bar's apparent radius ``r / z``, clipped at the top and bottom
+    borders: its centroid is the middle of the visible band. A bar wholly in view gives
+    (nearly) its centre's bearing; a bar cut by a border gives the centre of its visible
+    part, which still moves with the bar.
 
-    Returns ``(centroid (2,), visible share in [0, 1] of the image segment, end a (2,),
-    end b (2,))`` in normalised coordinates.
+    Returns ``(centroid (2,), visible share in [0, 1], end a (2,), end b (2,))`` in
+    normalised coordinates.
     """
     bar = bar_direction(axis)
     A, B = to_cam(x - half * bar, x_ee, calib), to_cam(x + half * bar, x_ee, calib)
@@ -101,19 +104,20 @@ def segment_view(x: Array, axis: Array, x_ee: Array, calib: Array, half: float, 
     wa, wb = 1.0 / jnp.maximum(A2[2], z_min), 1.0 / jnp.maximum(B2[2], z_min)
     tx, ty, _ = image_bounds(calib)
     d = b - a
-    lo, hi = jnp.zeros(()), jnp.ones(())
-    for k, bound in ((0, tx), (1, ty)):
-        dk = _safe(d[k])
-        t1, t2 = (bound - a[k]) / dk, (-bound - a[k]) / dk
-        lo = jnp.maximum(lo, jnp.minimum(t1, t2))
-        hi = jnp.minimum(hi, jnp.maximum(t1, t2))
-    share = jnp.clip(hi - lo, 0.0, 1.0) * (hi3 > lo3)
+    du = _safe(d[0])
+    t1, t2 = (tx - a[0]) / du, (-tx - a[0]) / du
+    lo, hi = jnp.maximum(0.0, jnp.minimum(t1, t2)), jnp.minimum(1.0, jnp.maximum(t1, t2))
+    share_u = jnp.clip(hi - lo, 0.0, 1.0) * (hi3 > lo3)
     s0, s1 = lo, jnp.maximum(hi, lo + 1e-6)
     al, be = wa, wb - wa
     num = al * (s1 ** 2 - s0 ** 2) / 2.0 + be * (s1 ** 3 - s0 ** 3) / 3.0
     den = (s1 - s0) * (al + be * (s0 + s1) / 2.0)
     sc = num / jnp.maximum(den, 1e-9)
-    return a + sc * d, share, a, b
+    c = a + sc * d
+    w = radius * (al + be * sc)                   # apparent radius at the centroid
+    v_lo, v_hi = jnp.maximum(c[1] - w, -ty), jnp.minimum(c[1] + w, ty)
+    share_v = jnp.clip((v_hi - v_lo) / (2.0 * w), 0.0, 1.0)
+    return jnp.stack([c[0], 0.5 * (v_lo + v_hi)]), share_u * share_v, a, b
 
 
 def centre_angles(x: Array, x_ee: Array, calib: Array) -> tuple[Array, Array, Array]:

@@ -68,7 +68,7 @@ class DrawerParams(NamedTuple):
     q_q: float = 0.002                     #: m, opening while grasped
     q_axis: float = 0.01                   #: rad, axis direction while grasped
     q_p: float = 0.0005                    #: m, closed handle position while not grasped
-    sig_min: float = 1e-7                  #: m^2, covariance floor (positive definite)
+    sig_min: float = 1e-6                  #: m^2 (rad^2), variance floor: no belief is tighter than ~1 mm (1 mrad)
 
     # -- decision (the unrolled second tick)
     v_pull: float = 0.5                    #: m/s, nominal pull of the unrolled tick (a linearisation point)
