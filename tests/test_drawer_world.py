@@ -13,7 +13,6 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 pytest.importorskip("mujoco")
-pytest.importorskip("dm_robotics.panda")
 
 from aicon_lite.drawer.env import DrawerEnv  # noqa: E402
 from aicon_lite.drawer.observation import Info, Observation  # noqa: E402
