@@ -65,11 +65,15 @@ def main(argv: list[str] | None = None) -> int:
     d = sub.add_parser("demo", help="demo of the core and both showcases on the embedded defaults")
     d.add_argument("--out", type=Path, default=Path("out/demo"))
     d.add_argument("--only", choices=["core", "blocksworld", "drawer"], action="append")
+    d.add_argument("--fast", action="store_true",
+                   help="fast mode (as AICON_FAST=1): the drawer video keeps every 6th tick instead of every 3rd")
     b = sub.add_parser("bench", help="benchmarks that print figures")
     b.add_argument("what", choices=["core"])
     args = p.parse_args(argv)
     os.environ.setdefault("MPLBACKEND", "Agg")
     if args.cmd == "demo":
+        if args.fast:
+            os.environ["AICON_FAST"] = "1"
         args.out.mkdir(parents=True, exist_ok=True)
         parts = args.only or ["core", "blocksworld", "drawer"]
         for part in parts:

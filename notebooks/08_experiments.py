@@ -27,7 +27,7 @@
 # %%
 import matplotlib.pyplot as plt
 
-from aicon_lite import RESULTS_DIR, fast_mode
+from aicon_lite import RESULTS_DIR, fast_mode, results_dir
 from aicon_lite.drawer import explain as E
 from aicon_lite.drawer.experiments import ABLATION_CONDITIONS, CONDITIONS, CONTROLLER_NAMES, summary_table
 
@@ -306,7 +306,7 @@ plt.show()
 # angular / 0.15 rad/s, hand / 2 /s), so that a chattering hand or wrist counts:
 
 # %%
-plain_rows = E.load_results(PRECOMPUTED / "fig6-plain") + E.load_results(PRECOMPUTED / "fig6-plain-info")
+plain_rows = E.load_results(results_dir("drawer", "eval", "fig6-plain")) + E.load_results(results_dir("drawer", "eval", "fig6-plain-info"))
 PLAIN_CONDS = [*ABLATION_CONDITIONS, "nominal", "uncertain", "heavy-disturbance"]
 print_counts(plain_rows, PLAIN, PLAIN_CONDS)
 plot_ablation(plain_rows, PLAIN_CONDS, "without the step adaptation: success", path_length=False,

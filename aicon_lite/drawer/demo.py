@@ -2,7 +2,8 @@
 
 One short AICON episode in the MuJoCo drawer world, writes
 
-* ``drawer_aicon.mp4``: the overview camera next to the in-hand camera;
+* ``drawer_aicon.mp4``: the overview camera next to the in-hand camera (every 3rd tick,
+  every 6th in fast mode);
 * ``drawer_network.png``: the fig. 3 network with the path that won most often in the
   episode drawn thick (and a second panel with the path that won last);
 
@@ -44,6 +45,7 @@ def demo(out_dir: Path, condition: str = "nominal", seed: int = 0, time_limit: f
     import matplotlib.pyplot as plt
     import numpy as np
 
+    from .. import fast_mode
     from ..core.draw import draw_network
     from .controller import decider
     from .experiments import condition as get_condition, run_episode
@@ -53,7 +55,7 @@ def demo(out_dir: Path, condition: str = "nominal", seed: int = 0, time_limit: f
     sc, target = get_condition(condition)
     t0 = time.perf_counter()
     log = run_episode("aicon", sc, seed, video=str(out / "drawer_aicon.mp4"), time_limit=time_limit,
-                      target=target, render_every=3)
+                      target=target, render_every=6 if fast_mode() else 3)
     wall = time.perf_counter() - t0
     c, _ = decider()
     paths = [int(t["path"]) for t in log.ticks if t.get("path") is not None and t["path"] >= 0]
