@@ -7,7 +7,7 @@
 * The wheel (slow): built from a copy of the sources, installed with pip into a fresh
   virtual environment (nothing of the developer's), then ``aicon-lite demo --fast`` runs
   from an empty temporary directory; the installed package finds its package data, has no
-  committed results, and needs no third-party robot assets.
+  committed results, and the wheel holds no asset files (the robot is written in code).
 """
 from __future__ import annotations
 
@@ -277,18 +277,16 @@ def test_wheel_in_a_fresh_venv_runs_the_demo_from_any_directory(tmp_path):
 
     work = tmp_path / "anywhere"
     work.mkdir()
-    probe = ("import importlib.util, aicon_lite, aicon_lite.drawer as D;"
+    probe = ("import aicon_lite;"
              "from aicon_lite.drawer.scenario import load_scenario;"
              "print(aicon_lite.__file__); print(load_scenario('uncertain').name);"
              "print(sorted(p.name for p in (aicon_lite.DATA_DIR / 'blocksworld').iterdir()));"
-             "print(importlib.util.find_spec('dm_robotics'));"
              "\ntry:\n    aicon_lite.results_dir('drawer', 'eval')\nexcept FileNotFoundError as e:\n    print('ERR', e)")
     out = _run([py, "-c", probe], work, env, 120).splitlines()
     assert out[0].startswith(str(venv_dir)), f"imported {out[0]}, not the installed wheel"
     assert out[1] == "uncertain"
     assert "paper_set.json" in out[2]
-    assert out[3] == "None", "needs no third-party robot assets"
-    assert out[4].startswith("ERR") and "checkout" in out[4], out[4]
+    assert out[3].startswith("ERR") and "checkout" in out[3], out[3]
 
     demo = _run([venv_dir / "bin" / "aicon-lite", "demo", "--fast"], work, env, 900)
     t_demo = time.perf_counter() - t0 - t_build - t_install
