@@ -1,79 +1,15 @@
-"""The core: path gradients are exact, selection is eq. (4), toggles and errors behave."""
+"""The core on the toy network: selection is eq. (4), toggles and errors behave.
+
+That the path gradients are exact (both backends) is checked in ``test_core_backends.py``.
+"""
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
 
-from aicon_lite.core import Network, NetworkError, Prev, descend, pick_max, prev
-from aicon_lite.core.random_net import random_inputs, random_network
+from aicon_lite.core import Network, NetworkError, descend, pick_max, prev
 from aicon_lite.core.toy import initial_state, run_toy, toy_network
-
-
-def _forward_values(c, action, state, sensed):
-    """Independent forward pass: value of every unrolled node (quantity, tick)."""
-    vals = {(n, -1): v for n, v in state.items()}
-    nominal = {a.name: (a.nominal({**state, **sensed}) if a.nominal else action[a.name]) for a in c.actions}
-    K = c.horizon
-    for t in range(K):
-        for a in c.actions:
-            vals[(a.name, t)] = action[a.name] if t == 0 else nominal[a.name]
-        for s in c.sensed:
-            vals[(s.name, t)] = sensed[s.name]
-        for q in c.order + ([c.spec.goal] if t == K - 1 else []):
-            args = [vals[(i.name, t - 1)] if isinstance(i, Prev) else vals[(i, t)] for i in q.inputs]
-            vals[(q.name, t)] = q.fn(*args)
-    return vals
-
-
-def _jacobian_product(c, path, vals):
-    """Product of local Jacobians along one path, each from jax.jacobian of one quantity's function."""
-    J = None
-    for u, v in zip(path.nodes[:-1], path.nodes[1:]):
-        q = c.by_name[v[0]]
-        t = v[1]
-        args = [vals[(i.name, t - 1)] if isinstance(i, Prev) else vals[(i, t)] for i in q.inputs]
-        slot = c.unrolled.edges[u, v]["slot"][2]
-        jac = jax.jacobian(lambda x: q.fn(*args[:slot], x, *args[slot + 1:]))(args[slot])
-        jac = jnp.reshape(jac, (int(np.prod(q.shape, dtype=int)), -1))
-        J = jac if J is None else jac @ J
-    return J.reshape(-1)
-
-
-def _check_identities(c, state, action, sensed):
-    out = c.decide(state, action, sensed)
-    ref = jax.grad(lambda a: c.unrolled_goal(a, state, sensed))(action)
-    vals = _forward_values(c, action, state, sensed)
-    for name in action:
-        summed = np.asarray(out.grads[name]).sum(axis=0)
-        np.testing.assert_allclose(summed, np.asarray(ref[name]), rtol=2e-4, atol=1e-6)
-    for k, p in enumerate(c.paths):
-        independent = np.asarray(_jacobian_product(c, p, vals))
-        np.testing.assert_allclose(np.asarray(out.grads[p.action][k]).reshape(-1), independent,
-                                   rtol=2e-4, atol=1e-6)
-        for other in action:
-            if other != p.action:
-                assert np.all(np.asarray(out.grads[other][k]) == 0)
-
-
-@pytest.mark.parametrize("x,door,v,push", [(0.0, 0.0, 0.0, 0.0), (0.48, 0.0, 0.5, 0.2), (0.5, 0.7, -0.3, 1.0)])
-def test_toy_path_sum_identity(x, door, v, push):
-    c = toy_network()
-    _check_identities(c, initial_state(x, door), {"v": jnp.asarray(v), "push": jnp.asarray(push)}, {})
-
-
-@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(seed=st.integers(0, 10_000), n=st.integers(1, 7), horizon=st.integers(1, 3), dim=st.integers(1, 3))
-def test_random_network_path_sum_identity(seed, n, horizon, dim):
-    try:
-        c = random_network(seed, n_quantities=n, dim=dim, horizon=horizon, max_paths=300)
-    except NetworkError as e:  # too many paths, or none within the horizon: both are contract errors
-        assert "max_paths" in str(e) or "within horizon" in str(e)
-        return
-    state, action, sensed = random_inputs(c, seed + 1)
-    _check_identities(c, state, action, sensed)
 
 
 def test_toy_steepest_path_changes_with_regime():

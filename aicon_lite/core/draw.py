@@ -51,11 +51,13 @@ def draw_network(spec_or_compiled, path=None, passive=(), ax=None, title: str | 
     pos = pos or layered_layout(g)
     if ax is None:
         _, ax = plt.subplots(figsize=(1.6 * (max(x for x, _ in pos.values()) + 2), 4.5))
-    frozen = set()
+    frozen = set()  # (regime input, reader) edges; a function with several outputs is named by any of them
     for item in passive:
         for q in spec.computed:
-            if (isinstance(item, str) and item == q.name) or item in [(q.name, r) for r in q.regime]:
-                frozen |= {(r, q.name) for r in q.regime if isinstance(item, str) or item == (q.name, r)}
+            names = q.outputs or (q.name,)
+            for r in q.regime:
+                if item in names or (not isinstance(item, str) and tuple(item) in [(n, r) for n in names]):
+                    frozen.add((r, q.name))
     on_path = set(zip(path[:-1], path[1:])) if path else set()
     for kind, (fc, shape) in KIND_STYLE.items():
         nodes = [n for n, d in g.nodes(data=True) if d["kind"] == kind]

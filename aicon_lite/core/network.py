@@ -1,82 +1,50 @@
-"""Declaring an AICON network: quantities, components, active interconnections, goals.
+"""Declaring an AICON network: actions, sensed values, components, active interconnections, a goal.
 
-An AICON network (Mengers & Brock 2025, §III) is a set of *components*, recursive
-estimators ``x_t = f(x_{t-1}; c_1..c_N)`` (eq. 1), joined by *active
-interconnections* ``c(x_1..x_M)`` (eq. 2) whose information exchange depends on
-the system state (their *regime* inputs, e.g. ``p_visible``). A *goal* is a
-differentiable scalar cost of some quantities, and *action signals* are the
-inputs that gradient descent adjusts (eq. 3).
-
-This module only *declares* the network and checks it; ``paths.py`` unrolls it
-and computes one gradient per path. Every quantity has a fixed shape; inputs are
-read either in the same tick (``"x"``) or from the previous tick (``prev("x")``).
-The declaration becomes a :class:`networkx.DiGraph` with quantities as nodes and
-"is read by" edges (attribute ``lag`` = 0 or 1).
+:class:`Network` is the mutable builder users write to (paper §III: components,
+eq. 1; active interconnections, eq. 2; the goal and the action signals of eq. 3).
+It checks each declaration as it comes and :meth:`Network.build` freezes it into
+a :class:`~aicon_lite.core.spec.Spec` and compiles it
+(:func:`aicon_lite.core.paths.compile`). The declaration types live in
+:mod:`aicon_lite.core.spec` and are re-exported here.
 """
 
 from __future__ import annotations
 
-from typing import Any, Callable, NamedTuple, Sequence
+from typing import Any, Callable, Sequence
 
 import jax
-import jax.numpy as jnp
-import networkx as nx
-import numpy as np
+
+from .paths import BACKENDS, Compiled, compile
+from .spec import Function, Input, NetworkError, Prev, Quantity, Spec, _input_name, _output_of, prev
+
+__all__ = ["BACKENDS", "Compiled", "Function", "Input", "Network", "NetworkError", "Prev", "Quantity", "Spec",
+           "_input_name", "compile", "prev"]
 
 
-class Prev(NamedTuple):
-    """Reference to a quantity's value in the previous tick (``x_{t-1}`` in eq. 1)."""
-
-    name: str
-
-
-def prev(name: str) -> Prev:
-    """Read ``name`` from the previous tick: ``prev("x")`` in a component's inputs is ``x_{t-1}``."""
-    return Prev(name)
-
-
-Input = str | Prev
-
-
-class Quantity(NamedTuple):
-    """One node of the network.
-
-    kind: ``"action"`` (signal adjusted by eq. 3), ``"sensed"`` (given by the world
-    each tick, never differentiated), ``"component"`` (recursive estimator, eq. 1),
-    ``"connection"`` (active interconnection, eq. 2) or ``"goal"`` (scalar cost).
-    """
-
-    name: str
-    kind: str
-    shape: tuple[int, ...]
-    fn: Callable[..., jax.Array] | None = None
-    inputs: tuple[Input, ...] = ()
-    regime: tuple[str, ...] = ()  # inputs that set the connection's regime (toggleable)
-    passive: tuple[tuple[str, Any], ...] = ()  # regime input -> frozen value when passive
-    groups: Any = "whole"  # action only: "whole", "each" or an int array of group ids
-    nominal: Callable[..., jax.Array] | None = None  # action only: value in unrolled ticks > 0
-    doc: str = ""
-
-
-def _input_name(i: Input) -> str:
-    return i.name if isinstance(i, Prev) else i
-
-
-class NetworkError(ValueError):
-    """A network declaration is invalid; the message names the culprit."""
+def _is_shape(s: Any) -> bool:
+    try:
+        return all(isinstance(int(d), int) for d in s) and not isinstance(s, str)
+    except (TypeError, ValueError):
+        return False
 
 
 class Network:
-    """Mutable builder for an AICON network; ``build()`` freezes and validates it.
+    """Mutable builder for an AICON network; ``build()`` freezes, validates and compiles it.
 
     Example (the 1-D toy of :mod:`aicon_lite.core.toy`)::
 
         net = Network()
-        net.action("a_door", ())
-        net.component("door", door_update, inputs=(prev("door"), "a_door"), shape=())
-        net.connection("passable", sigmoid_door, inputs=("door",), shape=(), regime=("door",))
+        net.action("v", ())
+        net.component("x", lambda x, v, p: x + 0.1 * v * p, inputs=(prev("x"), "v", "passable"), shape=())
+        net.connection("passable", passable, inputs=(prev("x"), "door"), shape=(), regime=("door",))
         ...
         net.goal("g", lambda x: (x - 1.0) ** 2, inputs=("x",))
+
+    A Gaussian estimator updates its mean and covariance in one function with two
+    outputs (evaluated once per tick; each output is its own quantity)::
+
+        net.component(("x_h", "Sigma_h"), update, inputs=(prev("x_h"), prev("Sigma_h"), "z"),
+                      shape=((3,), (3, 3)))
     """
 
     def __init__(self) -> None:
@@ -103,170 +71,102 @@ class Network:
         after the first (not differentiated), where ``known`` holds the current
         state and sensed values; default: the current action value.
         """
-        return self._add(Quantity(name, "action", tuple(shape), groups=groups, nominal=nominal, doc=doc))
+        return self._add(Quantity(name, "action", self._shape(name, shape), groups=groups, nominal=nominal,
+                                  doc=doc))
 
     def sensed(self, name: str, shape: Sequence[int], doc: str = "") -> Quantity:
         """A sensor value given by the world each tick (held fixed in unrolled ticks)."""
-        return self._add(Quantity(name, "sensed", tuple(shape), doc=doc))
+        return self._add(Quantity(name, "sensed", self._shape(name, shape), doc=doc))
 
-    def component(self, name: str, fn: Callable[..., jax.Array], inputs: Sequence[Input],
-                  shape: Sequence[int], *, regime: Sequence[str] = (), passive: dict[str, Any] | None = None,
-                  doc: str = "") -> Quantity:
+    def component(self, name: str | Sequence[str], fn: Callable[..., Any], inputs: Sequence[Input],
+                  shape: Sequence[int] | Sequence[Sequence[int]], *, regime: Sequence[str] = (),
+                  passive: dict[str, Any] | None = None, doc: str | Sequence[str] = ""
+                  ) -> Quantity | tuple[Quantity, ...]:
         """A recursive estimator ``x_t = f(x_{t-1}; c...)`` (eq. 1); usually reads ``prev(name)``.
 
+        name: one name, or a tuple of names for an update with several outputs
+        (e.g. ``("x_h", "Sigma_h")`` for a Gaussian's mean and covariance); then
+        ``fn`` returns a tuple with one value per name, ``shape`` is a tuple of
+        shapes (``((3,), (3, 3))``) and ``doc`` one string or one per name.
+        ``fn`` is evaluated once per tick for all its outputs.
         ``regime``/``passive`` as for :meth:`connection`: an estimator whose update
         is switched by another quantity (e.g. a measurement weighted by
         ``p_visible``) is itself an active interconnection of the two.
+        Returns the new quantity, or the tuple of them for several outputs.
         """
-        return self._add(Quantity(name, "component", tuple(shape), fn, tuple(inputs), tuple(regime),
-                                  tuple((passive or {}).items()), doc=doc))
+        return self._computed("component", name, fn, inputs, shape, regime, passive, doc)
 
-    def connection(self, name: str, fn: Callable[..., jax.Array], inputs: Sequence[Input],
-                   shape: Sequence[int], *, regime: Sequence[str] = (),
-                   passive: dict[str, Any] | None = None, doc: str = "") -> Quantity:
+    def connection(self, name: str | Sequence[str], fn: Callable[..., Any], inputs: Sequence[Input],
+                   shape: Sequence[int] | Sequence[Sequence[int]], *, regime: Sequence[str] = (),
+                   passive: dict[str, Any] | None = None, doc: str | Sequence[str] = ""
+                   ) -> Quantity | tuple[Quantity, ...]:
         """An active interconnection ``c(x_1..x_M)`` (eq. 2).
 
         regime: names of inputs whose value switches how information flows (e.g.
         ``p_visible``); making the connection *passive* freezes them: their value is
         replaced by ``passive[input]`` if given (else kept, without gradient) and no
-        gradient path runs through them.
+        gradient path runs through them. For a function with several outputs the
+        regime belongs to the function: freezing an input freezes it for every
+        output. ``name``/``shape``/``doc`` as for :meth:`component`.
         """
-        return self._add(Quantity(name, "connection", tuple(shape), fn, tuple(inputs), tuple(regime),
-                                  tuple((passive or {}).items()), doc=doc))
+        return self._computed("connection", name, fn, inputs, shape, regime, passive, doc)
 
     def goal(self, name: str, fn: Callable[..., jax.Array], inputs: Sequence[Input], doc: str = "") -> Quantity:
         """A goal: differentiable scalar cost of quantities at the last unrolled tick."""
+        if not isinstance(name, str):
+            raise NetworkError(f"a goal has one name and one scalar output, got name {name!r}")
         return self._add(Quantity(name, "goal", (), fn, tuple(inputs), doc=doc))
 
+    def _computed(self, kind, name, fn, inputs, shape, regime, passive, doc):
+        if not callable(fn):
+            raise NetworkError(f"{kind} {name!r}: fn must be callable, got {type(fn).__name__}")
+        regime = (regime,) if isinstance(regime, str) else tuple(regime)
+        passive = tuple((passive or {}).items())
+        if isinstance(name, str):
+            return self._add(Quantity(name, kind, self._shape(name, shape), fn, tuple(inputs), regime, passive,
+                                      doc=doc))
+        names = tuple(name)
+        if not names:
+            raise NetworkError(f"{kind}: the tuple of output names is empty")
+        bad = [n for n in names if not isinstance(n, str) or not n]
+        if bad:
+            raise NetworkError(f"{kind} {names}: output names must be non-empty strings, got {bad}")
+        dup = sorted({n for n in names if names.count(n) > 1})
+        if dup:
+            raise NetworkError(f"{kind} {names}: output {dup[0]!r} is listed twice")
+        for n in names:
+            if n in self._q:
+                raise NetworkError(f"duplicate name {n!r}: already declared as a {self._q[n].kind}")
+        shapes = tuple(shape) if not isinstance(shape, str) else ()
+        if _is_shape(shapes) or len(shapes) != len(names) or not all(_is_shape(s) for s in shapes):
+            raise NetworkError(f"{kind} {names}: give one shape per output, e.g. shape=((3,), (3, 3)); "
+                               f"got shape={shape!r} for {len(names)} outputs")
+        docs = (doc,) * len(names) if isinstance(doc, str) else tuple(doc)
+        if len(docs) != len(names):
+            raise NetworkError(f"{kind} {names}: doc must be one string or one per output, got {len(docs)}")
+        out = tuple(Quantity(n, kind, self._shape(n, s), _output_of(fn, k), tuple(inputs), regime, passive,
+                             doc=d, outputs=names, joint=fn)
+                    for k, (n, s, d) in enumerate(zip(names, shapes, docs)))
+        for q in out:
+            self._add(q)
+        return out
+
+    @staticmethod
+    def _shape(name: str, shape: Any) -> tuple[int, ...]:
+        if not _is_shape(shape):
+            raise NetworkError(f"{name!r}: shape must be a tuple of ints, got {shape!r}")
+        return tuple(int(s) for s in shape)
+
     # -- freezing -----------------------------------------------------------
-    def build(self, horizon: int = 1, max_paths: int = 4096):
-        """Validate the declaration and compile it (see :class:`aicon_lite.core.paths.Compiled`)."""
-        from .paths import Compiled
+    def spec(self) -> Spec:
+        """The declaration so far as a frozen :class:`Spec` (not yet validated)."""
+        return Spec(tuple(self._q.values()))
 
-        spec = Spec(tuple(self._q.values()))
-        spec.validate()
-        return Compiled(spec, horizon=horizon, max_paths=max_paths)
+    def build(self, horizon: int = 1, max_paths: int = 4096, backend: str = "gated") -> Compiled:
+        """Validate the declaration and compile it over ``horizon`` ticks (see :func:`aicon_lite.core.compile`).
 
-
-class Spec(NamedTuple):
-    """The frozen, validated declaration (quantities in declaration order)."""
-
-    quantities: tuple[Quantity, ...]
-
-    @property
-    def by_name(self) -> dict[str, Quantity]:
-        return {q.name: q for q in self.quantities}
-
-    def of_kind(self, *kinds: str) -> list[Quantity]:
-        return [q for q in self.quantities if q.kind in kinds]
-
-    @property
-    def computed(self) -> list[Quantity]:
-        return self.of_kind("component", "connection")
-
-    @property
-    def goal(self) -> Quantity:
-        return self.of_kind("goal")[0]
-
-    @property
-    def state_names(self) -> list[str]:
-        """Quantities read with ``prev``: the recursive state carried from tick to tick."""
-        names = {i.name for q in self.quantities for i in q.inputs if isinstance(i, Prev)}
-        return [q.name for q in self.quantities if q.name in names]
-
-    def graph(self) -> nx.DiGraph:
-        """Quantities as nodes (attr ``kind``), edges input -> reader (attr ``lag`` 0/1, ``regime``)."""
-        g = nx.DiGraph()
-        for q in self.quantities:
-            g.add_node(q.name, kind=q.kind, shape=q.shape)
-        for q in self.quantities:
-            for i in q.inputs:
-                src = _input_name(i)
-                lag = int(isinstance(i, Prev))
-                if g.has_edge(src, q.name):  # both x and prev(x): keep lag 0 for layout
-                    g.edges[src, q.name]["lag"] = min(lag, g.edges[src, q.name]["lag"])
-                    continue
-                g.add_edge(src, q.name, lag=lag, regime=src in q.regime)
-        return g
-
-    def topo_order(self) -> list[Quantity]:
-        """Computed quantities in within-tick dependency order."""
-        g = nx.DiGraph()
-        comp = [q.name for q in self.computed] + [self.goal.name]
-        g.add_nodes_from(comp)
-        for q in self.computed + [self.goal]:
-            for i in q.inputs:
-                if not isinstance(i, Prev) and i in g:
-                    g.add_edge(i, q.name)
-        by = self.by_name
-        return [by[n] for n in nx.lexicographical_topological_sort(g, key=comp.index) if by[n].kind != "goal"]
-
-    def validate(self) -> None:
-        """Raise :class:`NetworkError` naming the culprit for any malformed declaration."""
-        by = self.by_name
-        goals = self.of_kind("goal")
-        if len(goals) != 1:
-            raise NetworkError(f"a network needs exactly one goal, found {len(goals)}: {[q.name for q in goals]}")
-        if not self.of_kind("action"):
-            raise NetworkError("a network needs at least one action signal")
-        for q in self.quantities:
-            if any(int(s) < 0 for s in q.shape):
-                raise NetworkError(f"{q.name!r}: negative dimension in shape {q.shape}")
-            for i in q.inputs:
-                src = _input_name(i)
-                if src not in by:
-                    raise NetworkError(f"{q.name!r} reads unknown quantity {src!r}")
-                if by[src].kind == "goal":
-                    raise NetworkError(f"{q.name!r} reads the goal {src!r}; goals are sinks")
-                if isinstance(i, Prev) and by[src].kind not in ("component", "connection"):
-                    raise NetworkError(f"{q.name!r} reads prev({src!r}) but {src!r} is a {by[src].kind}; "
-                                       "only estimated quantities have a previous value")
-            names = [_input_name(i) + ("@prev" if isinstance(i, Prev) else "") for i in q.inputs]
-            if len(set(names)) != len(names):
-                raise NetworkError(f"{q.name!r} lists an input twice: {names}")
-            for r in q.regime:
-                if r not in [_input_name(i) for i in q.inputs]:
-                    raise NetworkError(f"{q.kind} {q.name!r}: regime input {r!r} is not among its inputs")
-            for r, _ in q.passive:
-                if r not in q.regime:
-                    raise NetworkError(f"{q.kind} {q.name!r}: passive value for {r!r}, which is not a regime input")
-        # algebraic loops: same-tick reads must form a DAG
-        g = nx.DiGraph()
-        for q in self.quantities:
-            for i in q.inputs:
-                if not isinstance(i, Prev):
-                    g.add_edge(i, q.name)
-        try:
-            cycle = nx.find_cycle(g)
-        except nx.NetworkXNoCycle:
-            cycle = None
-        if cycle:
-            loop = " -> ".join([e[0] for e in cycle] + [cycle[0][0]])
-            raise NetworkError(f"algebraic loop within one tick: {loop} (read one of them with prev())")
-        self._check_shapes()
-        # a goal must be reachable from some action (through any number of ticks)
-        full = self.graph()
-        goal = self.goal.name
-        if not any(nx.has_path(full, a.name, goal) for a in self.of_kind("action")):
-            raise NetworkError(f"goal {goal!r} has no path to any action signal "
-                               f"(it reads {[_input_name(i) for i in self.goal.inputs]})")
-
-    def _check_shapes(self) -> None:
-        by = self.by_name
-        for q in self.computed + [self.goal]:
-            args = [jax.ShapeDtypeStruct(by[_input_name(i)].shape, jnp.float32) for i in q.inputs]
-            try:
-                out = jax.eval_shape(q.fn, *args)
-            except Exception as e:  # noqa: BLE001 - re-raised with the culprit named
-                shapes = {(_input_name(i)): by[_input_name(i)].shape for i in q.inputs}
-                raise NetworkError(f"{q.kind} {q.name!r} fails on its declared input shapes {shapes}: {e}") from e
-            got = tuple(getattr(out, "shape", ()))
-            if got != q.shape:
-                raise NetworkError(f"shape mismatch: {q.kind} {q.name!r} returns shape {got}, declared {q.shape}")
-        for a in self.of_kind("action"):
-            if not isinstance(a.groups, str):
-                gid = np.asarray(a.groups)
-                if gid.shape != a.shape or not np.issubdtype(gid.dtype, np.integer) or (gid.size and gid.min() < 0):
-                    raise NetworkError(f"action {a.name!r}: groups must be non-negative ints of shape {a.shape}")
-            elif a.groups not in ("whole", "each"):
-                raise NetworkError(f"action {a.name!r}: groups must be 'whole', 'each' or an int array")
+        backend: how the path gradients are computed, ``"gated"`` (edge gating, for
+        any network, also with large quantities) or ``"jacobian"`` (products of local
+        Jacobians, faster for small dense quantities); both give the same numbers.
+        """
+        return compile(self.spec(), horizon=horizon, max_paths=max_paths, backend=backend)

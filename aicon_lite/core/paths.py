@@ -1,18 +1,20 @@
-"""Unrolling a network over ticks and computing one exact gradient per path.
+"""A compiled network: the estimation tick, every path gradient of G(g, a) and the selection of eq. (4).
 
-For a DAG, the total derivative ``dg/da`` is the sum over all paths from ``a``
-to ``g`` of the product of the local Jacobians along the path. Each element of
-``G(g, a)`` (paper eq. 4) is one such product. We compute all of them in one
-compiled call by *edge gating* (the project design notes (``shared/DESIGN.md``) §1): every edge of the unrolled
-graph reads ``stop_gradient(x) + m_e * (x - stop_gradient(x))``. The forward
-values never change, but the gradient flows only through open gates, and the
-edges of one path admit exactly that path's route. ``vmap`` over one gate vector
-per path gives the whole set in the *same* tick — no hop-per-tick propagation and
-no stale paths.
+:func:`compile` turns a validated :class:`~aicon_lite.core.spec.Spec` into a
+:class:`Compiled` network unrolled over ``horizon`` ticks. Its path gradients come
+from one of two exact backends that give the same numbers:
 
-Ticks: tick 0 reads the current state (``prev``) and the candidate action; ticks
-1..K-1 read the previous tick and *nominal* actions (not differentiated). The
-goal is evaluated at tick K-1. Paths run from ``(action, 0)`` to ``(goal, K-1)``.
+- ``"gated"`` (:mod:`aicon_lite.core.gated`): one gated backward pass per path
+  under ``vmap``; for any network, also with large quantities (Blocks World);
+- ``"jacobian"`` (:mod:`aicon_lite.core.jacobian`): products of local Jacobians
+  after one forward pass; much faster for small dense quantities (the drawer's
+  EKFs), where a backward pass per path repeats the same work.
+
+Both feed :meth:`Compiled.select_from_gradients` (sum, candidate norms, eq. 4 or
+the sum ablation). The jitted entry points take every toggle (which paths are
+enabled, which regime inputs are frozen, steepest vs sum, the PRNG key) as an
+*array input*, so switching an interconnection to passive or the mode to ``sum``
+never retraces; ``trace_count`` counts traces.
 """
 
 from __future__ import annotations
@@ -21,126 +23,76 @@ from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
-import networkx as nx
 import numpy as np
 
-from .network import NetworkError, Prev, Spec
+from .gated import GatedGradients
+from .jacobian import JacobianGradients
 from .select import MODES, Selection, group_norms, select
+from .spec import NetworkError, Spec
+from .unroll import PathInfo, UnrolledNetwork
 
-Node = tuple[str, int]  # (quantity, tick); tick -1 is the incoming state
+__all__ = ["BACKENDS", "Compiled", "PathGradients", "PathInfo", "Toggles", "compile"]
 
-
-def _gate(x: jax.Array, m: jax.Array) -> jax.Array:
-    """Identity in value; passes gradient times ``m`` (0 closes the edge, 1 opens it)."""
-    s = jax.lax.stop_gradient(x)
-    return s + m * (x - s)
-
-
-class PathInfo(NamedTuple):
-    """One path of G(g, a): its unrolled nodes and the quantities it visits."""
-
-    nodes: tuple[Node, ...]
-    action: str
-
-    @property
-    def quantities(self) -> tuple[str, ...]:
-        """Quantity names along the path with consecutive repeats (x@t -> x@t+1) merged."""
-        out: list[str] = []
-        for n, _ in self.nodes:
-            if not out or out[-1] != n:
-                out.append(n)
-        return tuple(out)
-
-    def label(self) -> str:
-        """Compact label: quantities joined by ``→`` within a tick and ``⇒`` into the next tick."""
-        out = self.nodes[0][0]
-        for (_, t0), (n1, t1) in zip(self.nodes[:-1], self.nodes[1:]):
-            out += (" ⇒ " if t1 != t0 else " → ") + n1
-        return out
+BACKENDS = {"gated": GatedGradients, "jacobian": JacobianGradients}
 
 
 class PathGradients(NamedTuple):
-    """Every path's gradient (dict action -> Float[P, *shape]) and the tick's selection."""
+    """One decision: every path's gradient, their sum over enabled paths, and the selection.
+
+    grads: dict action -> Float[P, *shape] (path p's gradient; zero for paths of other actions);
+    total: dict action -> Float[*shape], the sum over enabled paths;
+    selection: the chosen candidate (:class:`~aicon_lite.core.select.Selection`).
+    """
 
     grads: dict
     total: dict
     selection: Selection
 
 
-class Compiled:
-    """A validated network unrolled over ``horizon`` ticks, with compiled tick and gradient functions.
+class Toggles(NamedTuple):
+    """The switches of a decision as arrays: Bool[P] enabled paths, Float[R] regime flags, int32 mode."""
 
-    The jitted functions take all toggles (which paths are enabled, which regime
-    inputs are frozen, steepest vs sum, the PRNG key) as *array inputs*, so
-    switching an interconnection to passive or the mode to ``sum`` never
-    retraces. ``trace_count`` counts traces (for the no-retrace test).
+    enabled: jax.Array
+    flags: jax.Array
+    mode: jax.Array
+
+
+def _mode(mode) -> int:
+    if isinstance(mode, str):
+        if mode not in MODES:
+            raise ValueError(f"mode must be one of {sorted(MODES)}, got {mode!r}")
+        return MODES[mode]
+    if mode not in (0, 1):
+        raise ValueError(f"mode must be 0 (steepest) or 1 (sum), got {mode!r}")
+    return int(mode)
+
+
+def _passive_key(passive) -> frozenset:
+    if isinstance(passive, str):
+        passive = (passive,)
+    return frozenset(p if isinstance(p, str) else tuple(p) for p in passive)
+
+
+class Compiled(UnrolledNetwork):
+    """A validated network unrolled over ``horizon`` ticks, with compiled tick, decision and fused step.
+
+    Build it with :func:`compile` (or :meth:`Network.build`). Structure (paths,
+    toggles, the unrolled graph) is that of :class:`UnrolledNetwork`; ``backend``
+    names how path gradients are computed (:data:`BACKENDS`).
     """
 
-    def __init__(self, spec: Spec, horizon: int = 1, max_paths: int = 4096):
-        if horizon < 1:
-            raise NetworkError(f"horizon must be >= 1, got {horizon}")
-        self.spec, self.horizon = spec, int(horizon)
-        self.by_name = spec.by_name
-        self.order = spec.topo_order()
-        self.actions = spec.of_kind("action")
-        self.sensed = spec.of_kind("sensed")
-        self.state_names = spec.state_names
-        self.graph = spec.graph()
-        self.regimes = [(q.name, r) for q in spec.computed for r in q.regime]
-        self.unrolled = self._unroll()
-        self.paths = self._enumerate(max_paths)
-        self._build_masks()
+    def __init__(self, spec: Spec, horizon: int = 1, max_paths: int = 4096, backend: str = "gated"):
+        if backend not in BACKENDS:
+            raise NetworkError(f"backend must be one of {sorted(BACKENDS)}, got {backend!r}")
+        super().__init__(spec, horizon, max_paths)
+        self.backend = backend
+        self._gradients = BACKENDS[backend](self)
         self._build_groups()
+        self._toggle_cache: dict = {}
         self.trace_count = 0
         self._tick = jax.jit(self._tick_impl)
         self._decide = jax.jit(self._decide_impl)
-        #: the pure, un-jitted decision function, for use inside a caller's own jit/vmap/while_loop
-        self.decide_pure = self._decide_impl
-
-    # -- structure ------------------------------------------------------------
-    def _unroll(self) -> nx.DiGraph:
-        """The unrolled DAG: nodes (quantity, tick), edges attr ``slot`` = (reader, tick, input index)."""
-        g = nx.DiGraph()
-        K = self.horizon
-        for q in self.order + [self.spec.goal]:
-            ticks = [K - 1] if q.kind == "goal" else range(K)
-            for t in ticks:
-                for slot, i in enumerate(q.inputs):
-                    src = (i.name, t - 1) if isinstance(i, Prev) else (i, t)
-                    g.add_edge(src, (q.name, t), slot=(q.name, t, slot))
-        return g
-
-    def _enumerate(self, max_paths: int) -> list[PathInfo]:
-        goal = (self.spec.goal.name, self.horizon - 1)
-        paths: list[PathInfo] = []
-        for a in self.actions:
-            src = (a.name, 0)
-            if src not in self.unrolled or goal not in self.unrolled:
-                continue
-            for p in nx.all_simple_paths(self.unrolled, src, goal):
-                paths.append(PathInfo(tuple(p), a.name))
-                if len(paths) > max_paths:
-                    raise NetworkError(f"more than max_paths={max_paths} paths from actions to the goal; "
-                                       "raise max_paths or shorten the horizon")
-        if not paths:
-            raise NetworkError(f"goal {self.spec.goal.name!r} has no path to any action within "
-                               f"horizon={self.horizon} ticks; increase the horizon")
-        return paths
-
-    def _build_masks(self) -> None:
-        edges = sorted({self.unrolled.edges[u, v]["slot"] for p in self.paths
-                        for u, v in zip(p.nodes[:-1], p.nodes[1:])})
-        self.edge_index = {e: k for k, e in enumerate(edges)}
-        reg_index = {r: k for k, r in enumerate(self.regimes)}
-        self.regime_index = reg_index
-        self.masks = np.zeros((len(self.paths), len(edges)), np.float32)
-        self.path_regimes = np.zeros((len(self.paths), len(self.regimes)), bool)
-        for k, p in enumerate(self.paths):
-            for u, v in zip(p.nodes[:-1], p.nodes[1:]):
-                self.masks[k, self.edge_index[self.unrolled.edges[u, v]["slot"]]] = 1.0
-                r = (v[0], u[0])
-                if r in reg_index:
-                    self.path_regimes[k, reg_index[r]] = True
+        self._step = jax.jit(self._step_impl)
 
     def _build_groups(self) -> None:
         self.group_ids, self.group_offset, self.n_groups = {}, {}, {}
@@ -155,108 +107,50 @@ class Compiled:
             self.n_groups[a.name] = int(ids.max()) + 1 if size else 0
             self.group_offset[a.name] = off
             off += self.n_groups[a.name]
-        self.total_groups = off
-
-    def group_of(self, group: int) -> tuple[str, int]:
-        """Map a global candidate group index to (action name, group id within that action)."""
-        for a in self.actions:
-            o = self.group_offset[a.name]
-            if o <= group < o + self.n_groups[a.name]:
-                return a.name, group - o
-        raise IndexError(group)
 
     # -- toggles --------------------------------------------------------------
-    def flags(self, passive: frozenset | set | tuple = ()) -> np.ndarray:
-        """Float[R] regime flags: 1 where a regime input is frozen.
+    def toggles(self, passive=(), mode="steepest") -> Toggles:
+        """Device arrays of :meth:`enabled`, :meth:`flags` and the mode, cached per (passive, mode)."""
+        key = (_passive_key(passive), _mode(mode))
+        if key not in self._toggle_cache:
+            self._toggle_cache[key] = Toggles(jnp.asarray(self.enabled(passive)), jnp.asarray(self.flags(passive)),
+                                              jnp.asarray(key[1], jnp.int32))
+        return self._toggle_cache[key]
 
-        ``passive`` holds connection names (all their regime inputs) or
-        ``(connection, input)`` pairs.
-        """
-        f = np.zeros(len(self.regimes), np.float32)
-        known = {c for c, _ in self.regimes}
-        if isinstance(passive, str):
-            passive = (passive,)
-        for item in passive:
-            if isinstance(item, str):
-                if item not in known:
-                    raise NetworkError(f"{item!r} is not an active interconnection; "
-                                       f"active ones: {sorted(known)}")
-                for k, (c, _) in enumerate(self.regimes):
-                    f[k] = 1.0 if c == item else f[k]
-            else:
-                if tuple(item) not in self.regime_index:
-                    raise NetworkError(f"{item!r} is not a (connection, regime input) pair")
-                f[self.regime_index[tuple(item)]] = 1.0
-        return f
-
-    def enabled(self, passive=()) -> np.ndarray:
-        """Bool[P]: paths that avoid every frozen regime input."""
-        f = self.flags(passive).astype(bool)
-        return ~np.any(self.path_regimes & f[None, :], axis=1)
-
-    # -- evaluation -----------------------------------------------------------
-    def _read(self, q, t, slot, x, gates, flags):
-        e = self.edge_index.get((q.name, t, slot))
-        if gates is not None:
-            x = _gate(x, gates[e]) if e is not None else jax.lax.stop_gradient(x)
-        name = q.inputs[slot].name if isinstance(q.inputs[slot], Prev) else q.inputs[slot]
-        r = self.regime_index.get((q.name, name))
-        if r is not None:
-            frozen = dict(q.passive).get(name)
-            frozen = jax.lax.stop_gradient(x) if frozen is None else jnp.broadcast_to(jnp.asarray(frozen, x.dtype), x.shape)
-            x = flags[r] * frozen + (1.0 - flags[r]) * x
-        return x
-
-    def _eval(self, action, state, sensed, flags, gates=None, horizon=None):
-        """Unroll ``horizon`` ticks; return (goal value, values of the last tick)."""
-        K = self.horizon if horizon is None else horizon
-        prev_vals = dict(state)
-        known = {**state, **sensed}
-        nominal = {a.name: (a.nominal(known) if a.nominal else jax.lax.stop_gradient(action[a.name]))
-                   for a in self.actions}
-        cur: dict = {}
-        for t in range(K):
-            cur = {a.name: (action[a.name] if t == 0 else nominal[a.name]) for a in self.actions}
-            cur.update({s.name: sensed[s.name] for s in self.sensed})
-            for q in self.order + ([self.spec.goal] if t == K - 1 else []):
-                args = [self._read(q, t, k, prev_vals[i.name] if isinstance(i, Prev) else cur[i], gates, flags)
-                        for k, i in enumerate(q.inputs)]
-                cur[q.name] = q.fn(*args)
-            prev_vals = cur
-        return cur[self.spec.goal.name], cur
-
-    def unrolled_goal(self, action, state, sensed, passive=()):
-        """g after ``horizon`` ticks as a plain function of the action (the reference for tests)."""
-        return self._eval(action, state, sensed, jnp.asarray(self.flags(passive)))[0]
-
+    # -- the estimation tick --------------------------------------------------
     def _tick_impl(self, state, action, sensed, flags):
         self.trace_count += 1
-        g, cur = self._eval(action, state, sensed, flags, horizon=1)
+        self.check_inputs(state, action, sensed)
+        cur = self.forward(action, state, sensed, flags, horizon=1)
         return {n: cur[n] for n in self.state_names}, cur
 
-    def tick(self, state, action, sensed, passive=()):
-        """One estimation tick (eq. 1-2) with the executed action: (next state, all values)."""
-        return self._tick(state, action, sensed, jnp.asarray(self.flags(passive)))
+    def tick(self, state: dict, action: dict, sensed: dict, passive=()) -> tuple[dict, dict]:
+        """One estimation tick (eq. 1-2) with the executed action.
 
-    def gradients_pure(self, state, action, sensed, flags):
-        """Every path's gradient, dict action -> Float[P, *shape] (pure; for use inside a caller's jit)."""
-        masks = jnp.asarray(self.masks)
+        Returns (next state: the quantities read with ``prev``, every value of the
+        tick: actions, sensed, computed quantities and the goal).
+        """
+        return self._tick(state, action, sensed, self.toggles(passive).flags)
 
-        def goal_of(a, m):
-            return self._eval(a, state, sensed, flags, gates=m)[0]
+    def unrolled_goal(self, action: dict, state: dict, sensed: dict, passive=()) -> jax.Array:
+        """g after ``horizon`` ticks as a plain function of the action (``jax.grad`` of it sums all paths)."""
+        self.check_inputs(state, action, sensed)
+        return self.forward(action, state, sensed, jnp.asarray(self.flags(passive)))[self.goal_fn.name]
 
-        return jax.vmap(jax.grad(goal_of), in_axes=(None, 0))(action, masks)
+    # -- path gradients and selection -------------------------------------------
+    def gradients_pure(self, state: dict, action: dict, sensed: dict, flags: jax.Array) -> dict:
+        """Every path's gradient, dict action -> Float[P, *shape], with this network's backend.
 
-    def _decide_impl(self, state, action, sensed, enabled, flags, mode, key):
-        self.trace_count += 1
-        grads = self.gradients_pure(state, action, sensed, flags)
-        return self.select_from_gradients(grads, enabled, mode, key)
+        Pure, for use inside a caller's own jit; ``flags``: Float[R] regime flags.
+        """
+        return self._gradients(state, action, sensed, flags)
 
-    def select_from_gradients(self, grads, enabled, mode, key) -> PathGradients:
+    def select_from_gradients(self, grads: dict, enabled: jax.Array, mode: jax.Array, key: jax.Array
+                              ) -> PathGradients:
         """Sum, candidate norms and the selection of eq. (4) (or the sum ablation) from per-path gradients.
 
-        Pure; shared by :meth:`decide` and by any other exact way of computing the
-        per-path gradients (e.g. products of local Jacobians for small dense networks).
+        grads: dict action -> Float[P, *shape]; enabled: Bool[P]; mode: 0 steepest,
+        1 sum; key: PRNG key for exact ties. Pure; shared by both backends.
         """
         en = enabled.astype(jnp.float32)
         total = {k: jnp.tensordot(en, v, axes=1) for k, v in grads.items()}
@@ -278,26 +172,70 @@ class Compiled:
             ids = jnp.asarray(self.group_ids[a.name]) + self.group_offset[a.name]
             chosen = jnp.where(path >= 0, grads[a.name][jnp.maximum(path, 0)], total[a.name])
             direction[a.name] = jnp.where((ids == group).reshape(a.shape), chosen, 0.0)
-        sel = Selection(path, group, norm, norms, sum_norms, direction)
-        return PathGradients(grads, total, sel)
+        return PathGradients(grads, total, Selection(path, group, norm, norms, sum_norms, direction))
 
-    def decide(self, state, action, sensed, *, mode=0, key=None, passive=(), enabled=None, flags=None):
-        """All path gradients of this tick and the selected candidate (eq. 4 or the sum ablation).
+    def _decide_impl(self, state, action, sensed, enabled, flags, mode, key):
+        self.trace_count += 1
+        self.check_inputs(state, action, sensed)
+        grads = self.gradients_pure(state, action, sensed, flags)
+        return self.select_from_gradients(grads, enabled, mode, key)
 
-        ``enabled``/``flags`` may be passed precomputed (from :meth:`enabled` /
-        :meth:`flags`) to avoid re-deriving them every tick in tight loops.
+    def decide(self, state: dict, action: dict, sensed: dict, *, mode=0, key=None, passive=(), enabled=None,
+               flags=None) -> PathGradients:
+        """All path gradients at ``state`` and ``action`` and the selected candidate (eq. 4 or the sum ablation).
+
+        mode: ``"steepest"``/0 or ``"sum"``/1; passive: interconnections made passive
+        (see :meth:`flags`); ``enabled``/``flags`` may be passed precomputed (from
+        :meth:`enabled` / :meth:`flags`); key: PRNG key for exact ties (default key 0).
         """
         key = jax.random.PRNGKey(0) if key is None else key
-        if isinstance(mode, str):
-            if mode not in MODES:
-                raise ValueError(f"mode must be one of {sorted(MODES)}, got {mode!r}")
-            mode = MODES[mode]
-        if mode not in (0, 1):
-            raise ValueError(f"mode must be 0 (steepest) or 1 (sum), got {mode!r}")
-        en = self.enabled(passive) if enabled is None else enabled
-        fl = self.flags(passive) if flags is None else flags
-        return self._decide(state, action, sensed, jnp.asarray(en), jnp.asarray(fl),
-                            jnp.asarray(mode, jnp.int32), key)
+        t = self.toggles(passive, mode)
+        en = t.enabled if enabled is None else jnp.asarray(enabled)
+        fl = t.flags if flags is None else jnp.asarray(flags)
+        return self._decide(state, action, sensed, en, fl, t.mode, key)
 
-    def path_labels(self) -> list[str]:
-        return [p.label() for p in self.paths]
+    # -- one control tick in one call -------------------------------------------
+    def _step_impl(self, state, action, sensed, decide_action, decide_sensed, toggles, key):
+        self.trace_count += 1
+        self.check_inputs(state, action, sensed)
+        unknown = sorted(set(decide_sensed) - {s.name for s in self.sensed})
+        if unknown:
+            raise NetworkError(f"decide_sensed overrides {unknown}, which are not sensed quantities")
+        cur = self.forward(action, state, sensed, jnp.zeros(len(self.regimes), jnp.float32), horizon=1)
+        nxt = {n: cur[n] for n in self.state_names}
+        seen = {**sensed, **{k: jnp.asarray(v, jnp.result_type(sensed[k])) for k, v in decide_sensed.items()}}
+        self.check_inputs(nxt, decide_action, seen)
+        next_key, sub = jax.random.split(key)
+        grads = self.gradients_pure(nxt, decide_action, seen, toggles.flags)
+        out = self.select_from_gradients(grads, toggles.enabled, toggles.mode, sub)
+        return nxt, cur, out, next_key
+
+    def step(self, state: dict, action: dict, sensed: dict, decide_action: dict, *, key: jax.Array,
+             decide_sensed: dict | None = None, mode=0, passive=(), toggles: Toggles | None = None
+             ) -> tuple[dict, dict, PathGradients, jax.Array]:
+        """One control tick in one compiled call: estimate with the executed action, then decide (eq. 1-4).
+
+        Runs the estimation tick with ``action`` and the world's ``sensed`` values
+        (as :meth:`tick`; the estimator itself is never ablated), splits ``key`` into
+        ``(next_key, sub)`` and decides at the new state from ``decide_action`` (e.g.
+        all zeros: eq. 3 from rest), with ``sensed`` updated by ``decide_sensed`` (e.g.
+        ``{"real": 0.0}``: predicted measurements), ``passive``/``mode`` (or
+        precomputed ``toggles``) and ``sub``. The same numbers as ``tick`` followed by
+        ``decide(next_state, decide_action, sensed | decide_sensed, key=sub)``, up to
+        XLA's rounding, in one dispatch.
+
+        Returns (next state, every value of the estimation tick, the decision's
+        :class:`PathGradients`, next_key).
+        """
+        t = self.toggles(passive, mode) if toggles is None else toggles
+        return self._step(state, action, sensed, decide_action, decide_sensed or {}, t, key)
+
+
+def compile(spec: Spec, horizon: int = 1, max_paths: int = 4096, backend: str = "gated") -> Compiled:
+    """Validate ``spec`` and unroll it over ``horizon`` ticks into a :class:`Compiled` network.
+
+    max_paths: bound on the number of paths (a :class:`NetworkError` beyond it);
+    backend: ``"gated"`` or ``"jacobian"`` (see the module docstring).
+    """
+    spec.validate()
+    return Compiled(spec, horizon=horizon, max_paths=max_paths, backend=backend)

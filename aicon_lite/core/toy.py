@@ -32,8 +32,9 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .network import Network, prev
-from .select import descend
+from .network import Network
+from .select import MODES, descend
+from .spec import prev
 
 TARGET, DOOR = 1.0, 0.5
 DT = 0.1
@@ -85,8 +86,6 @@ def run_toy(mode: str = "steepest", passive=(), steps: int = 200, gain: float = 
     steepest: only the winning (path, action) candidate moves its action;
     sum: every action descends the sum of all its path gradients.
     """
-    from .select import MODES
-
     net = toy_network()
     state = initial_state(x0, door0)
     act = {"v": jnp.asarray(0.0), "push": jnp.asarray(0.0)}
