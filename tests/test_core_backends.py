@@ -59,11 +59,16 @@ def _reference_goal(c, action, state, sensed, frozen=()):
     return value(c.spec.goal.name, c.horizon - 1)
 
 
+_TWINS: dict = {}
+
+
 def _both(c):
-    """The network compiled with each backend (same spec, same paths in the same order)."""
-    other = "jacobian" if c.backend == "gated" else "gated"
-    d = compile(c.spec, horizon=c.horizon, max_paths=len(c.paths) + 1, backend=other)
-    assert d.path_labels() == c.path_labels()
+    """The network compiled with each backend (same spec, same paths in the same order), the twin cached."""
+    if c not in _TWINS:
+        other = "jacobian" if c.backend == "gated" else "gated"
+        _TWINS[c] = compile(c.spec, horizon=c.horizon, max_paths=len(c.paths) + 1, backend=other)
+        assert _TWINS[c].path_labels() == c.path_labels()
+    d = _TWINS[c]
     return (c, d) if c.backend == "gated" else (d, c)
 
 

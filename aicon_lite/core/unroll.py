@@ -176,8 +176,9 @@ class UnrolledNetwork:
     # -- the forward pass -----------------------------------------------------
     def check_inputs(self, state: dict, action: dict, sensed: dict) -> None:
         """Raise :class:`NetworkError` naming missing state, action or sensed values (run at trace time)."""
-        for what, given, need in (("state", state, self.state_names), ("action", action, [a.name for a in self.actions]),
-                                  ("sensed", sensed, [s.name for s in self.sensed])):
+        needs = (("state", state, self.state_names), ("action", action, [a.name for a in self.actions]),
+                 ("sensed", sensed, [s.name for s in self.sensed]))
+        for what, given, need in needs:
             missing = [n for n in need if n not in given]
             if missing:
                 raise NetworkError(f"missing {what} values {missing} (given: {sorted(given)})")
