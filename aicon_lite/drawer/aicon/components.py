@@ -201,12 +201,13 @@ def _grasp_measurement(g: Gaussian, x_ee_: Array, z_grip: Array, calib: Array, p
 
 def _camera_noise(a: Array, b: Array, share: Array, f: Array, depth: Array, par: DrawerParams) -> Array:
     """Bearing noise (2, 2) of the centroid: pixel noise, inflated for correlated errors over
-    ``corr_ticks``, a model error along the visible segment, and one of the bar's apparent
-    thickness (capsule ends, the width of the mask), which grows as the camera comes close."""
+    ``corr_ticks``; a model error of the bar's apparent thickness (capsule ends, the width of
+    the mask), which grows as the camera comes close; and one along the bar that grows as
+    less of it is in view (measured against rendered views: a few pixels for a bar cut in
+    half at 10 cm, tens of pixels when only its tip shows)."""
     pix = (par.pix_std / f) ** 2 * par.corr_ticks
     thick = (par.cap_model * par.bar_radius / jnp.maximum(depth, 0.02)) ** 2
-    d = b - a
-    along = par.seg_model * share * d
+    along = par.seg_model * (1.0 - share) * (b - a)
     return (pix + thick) * jnp.eye(2) + jnp.outer(along, along)
 
 
@@ -235,8 +236,7 @@ def handle(x_prev: Array, P_prev: Array, x_kin_prev: Array, a_ee: Array, x_ee_: 
 
         _, share, a, b = jax.lax.stop_gradient(G.segment_view(g.mean, axis, x_ee_, calib, par.bar_half, par.bar_radius))
         depth = jax.lax.stop_gradient(G.to_cam(g.mean, x_ee_, calib)[2])
-        cut = 0.5 * (1.0 - share) * (b - a)
-        Rc = _camera_noise(a, b, share, f, depth, par) + jnp.outer(cut, cut)
+        Rc = _camera_noise(a, b, share, f, depth, par)
     g = E.robust_update(g, z_cam, centroid, Rc, w_cam_, real, par.outlier_prior, par.outlier_std, par.iekf_iters)
     if real:
         # segment perception: the bearing of the visible end of a bar cut by a side of the image

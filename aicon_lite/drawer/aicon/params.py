@@ -43,7 +43,7 @@ class DrawerParams(NamedTuple):
     # -- camera model (the intrinsics are inputs: ``calib``)
     pix_std: float = 2.0                   #: px, bearing noise of one detection (centroid + detector)
     corr_ticks: float = 4.0                #: ticks over which bearing errors are correlated (noise inflation)
-    seg_model: float = 0.15                #: share of the visible segment's image length: centroid model error along it
+    seg_model: float = 0.15                #: centroid model error along the bar, per share of its image length out of view
     cap_model: float = 0.5                 #: share of the bar's apparent radius: model error of centroid and end
     vis_soft: float = 0.08                 #: rad, softness of the field-of-view window (heavy-tailed outside)
     vis_margin: float = 0.9                #: share of the half field of view inside which the centre counts as in view
