@@ -80,7 +80,7 @@ class Network:
 
     def component(self, name: str | Sequence[str], fn: Callable[..., Any], inputs: Sequence[Input],
                   shape: Sequence[int] | Sequence[Sequence[int]], *, regime: Sequence[str] = (),
-                  passive: dict[str, Any] | None = None, doc: str | Sequence[str] = ""
+                  passive: dict[str, Any] | None = None, doc: str | Sequence[str] = "", phased: bool = False
                   ) -> Quantity | tuple[Quantity, ...]:
         """A recursive estimator ``x_t = f(x_{t-1}; c...)`` (eq. 1); usually reads ``prev(name)``.
 
@@ -92,13 +92,16 @@ class Network:
         ``regime``/``passive`` as for :meth:`connection`: an estimator whose update
         is switched by another quantity (e.g. a measurement weighted by
         ``p_visible``) is itself an active interconnection of the two.
+        phased: ``fn`` takes a keyword ``estimating`` (a Python bool): ``True`` in the
+        estimation tick, ``False`` in decisions, where measurements are predicted (an
+        update that only real evidence triggers then exists in the tick alone).
         Returns the new quantity, or the tuple of them for several outputs.
         """
-        return self._computed("component", name, fn, inputs, shape, regime, passive, doc)
+        return self._computed("component", name, fn, inputs, shape, regime, passive, doc, phased)
 
     def connection(self, name: str | Sequence[str], fn: Callable[..., Any], inputs: Sequence[Input],
                    shape: Sequence[int] | Sequence[Sequence[int]], *, regime: Sequence[str] = (),
-                   passive: dict[str, Any] | None = None, doc: str | Sequence[str] = ""
+                   passive: dict[str, Any] | None = None, doc: str | Sequence[str] = "", phased: bool = False
                    ) -> Quantity | tuple[Quantity, ...]:
         """An active interconnection ``c(x_1..x_M)`` (eq. 2).
 
@@ -107,9 +110,9 @@ class Network:
         replaced by ``passive[input]`` if given (else kept, without gradient) and no
         gradient path runs through them. For a function with several outputs the
         regime belongs to the function: freezing an input freezes it for every
-        output. ``name``/``shape``/``doc`` as for :meth:`component`.
+        output. ``name``/``shape``/``doc``/``phased`` as for :meth:`component`.
         """
-        return self._computed("connection", name, fn, inputs, shape, regime, passive, doc)
+        return self._computed("connection", name, fn, inputs, shape, regime, passive, doc, phased)
 
     def goal(self, name: str, fn: Callable[..., jax.Array], inputs: Sequence[Input], doc: str = "") -> Quantity:
         """A goal: differentiable scalar cost of quantities at the last unrolled tick."""
@@ -117,14 +120,14 @@ class Network:
             raise NetworkError(f"a goal has one name and one scalar output, got name {name!r}")
         return self._add(Quantity(name, "goal", (), fn, tuple(inputs), doc=doc))
 
-    def _computed(self, kind, name, fn, inputs, shape, regime, passive, doc):
+    def _computed(self, kind, name, fn, inputs, shape, regime, passive, doc, phased=False):
         if not callable(fn):
             raise NetworkError(f"{kind} {name!r}: fn must be callable, got {type(fn).__name__}")
         regime = (regime,) if isinstance(regime, str) else tuple(regime)
         passive = tuple((passive or {}).items())
         if isinstance(name, str):
             return self._add(Quantity(name, kind, self._shape(name, shape), fn, tuple(inputs), regime, passive,
-                                      doc=doc))
+                                      doc=doc, phased=bool(phased)))
         names = tuple(name)
         if not names:
             raise NetworkError(f"{kind}: the tuple of output names is empty")
@@ -145,7 +148,7 @@ class Network:
         if len(docs) != len(names):
             raise NetworkError(f"{kind} {names}: doc must be one string or one per output, got {len(docs)}")
         out = tuple(Quantity(n, kind, self._shape(n, s), _output_of(fn, k), tuple(inputs), regime, passive,
-                             doc=d, outputs=names, joint=fn)
+                             doc=d, outputs=names, joint=fn, phased=bool(phased))
                     for k, (n, s, d) in enumerate(zip(names, shapes, docs)))
         for q in out:
             self._add(q)

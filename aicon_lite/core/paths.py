@@ -121,7 +121,7 @@ class Compiled(UnrolledNetwork):
     def _tick_impl(self, state, action, sensed, flags):
         self.trace_count += 1
         self.check_inputs(state, action, sensed)
-        cur = self.forward(action, state, sensed, flags, horizon=1)
+        cur = self.forward(action, state, sensed, flags, horizon=1, estimating=True)
         return {n: cur[n] for n in self.state_names}, cur
 
     def tick(self, state: dict, action: dict, sensed: dict, passive=()) -> tuple[dict, dict]:
@@ -201,7 +201,8 @@ class Compiled(UnrolledNetwork):
         unknown = sorted(set(decide_sensed) - {s.name for s in self.sensed})
         if unknown:
             raise NetworkError(f"decide_sensed overrides {unknown}, which are not sensed quantities")
-        cur = self.forward(action, state, sensed, jnp.zeros(len(self.regimes), jnp.float32), horizon=1)
+        cur = self.forward(action, state, sensed, jnp.zeros(len(self.regimes), jnp.float32), horizon=1,
+                           estimating=True)
         nxt = {n: cur[n] for n in self.state_names}
         seen = {**sensed, **{k: jnp.asarray(v, jnp.result_type(sensed[k])) for k, v in decide_sensed.items()}}
         self.check_inputs(nxt, decide_action, seen)
@@ -209,6 +210,11 @@ class Compiled(UnrolledNetwork):
         grads = self.gradients_pure(nxt, decide_action, seen, toggles.flags)
         out = self.select_from_gradients(grads, toggles.enabled, toggles.mode, sub)
         return nxt, cur, out, next_key
+
+    def step_pure(self, state: dict, action: dict, sensed: dict, decide_action: dict, decide_sensed: dict,
+                  toggles: Toggles, key: jax.Array) -> tuple[dict, dict, PathGradients, jax.Array]:
+        """:meth:`step` as a pure function, for use inside a caller's own jit (e.g. with a control law)."""
+        return self._step_impl(state, action, sensed, decide_action, decide_sensed, toggles, key)
 
     def step(self, state: dict, action: dict, sensed: dict, decide_action: dict, *, key: jax.Array,
              decide_sensed: dict | None = None, mode=0, passive=(), toggles: Toggles | None = None

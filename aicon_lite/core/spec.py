@@ -69,6 +69,7 @@ class Quantity(NamedTuple):
     outputs, joint: only for a function with several outputs: the names it
     computes, in order (this one among them), and the function returning one
     value per name.
+    phased: the function takes a keyword ``estimating`` (see :class:`Function`).
     """
 
     name: str
@@ -83,6 +84,7 @@ class Quantity(NamedTuple):
     doc: str = ""
     outputs: tuple[str, ...] = ()
     joint: Callable[..., tuple] | None = None
+    phased: bool = False
 
 
 class Function(NamedTuple):
@@ -91,6 +93,10 @@ class Function(NamedTuple):
     name: the name it goes by in regimes and toggles (its first output).
     outputs: the quantities it computes, in order. Calling it returns a tuple with
     one value per output, whether it has one output or several.
+    phased: ``fn`` takes a keyword ``estimating``, a Python bool: ``True`` in the
+    estimation tick (the world's measurements), ``False`` in decisions (measurements
+    predicted). Branches on it vanish when the function is traced, so work that only
+    one phase needs costs the other nothing.
     """
 
     name: str
@@ -101,16 +107,17 @@ class Function(NamedTuple):
     regime: tuple[str, ...]
     passive: tuple[tuple[str, Any], ...]
     several: bool  # fn returns a tuple (declared with several output names)
+    phased: bool = False
 
-    def __call__(self, *args: jax.Array) -> tuple[jax.Array, ...]:
-        out = self.fn(*args)
+    def __call__(self, *args: jax.Array, estimating: bool = False) -> tuple[jax.Array, ...]:
+        out = self.fn(*args, estimating=estimating) if self.phased else self.fn(*args)
         return tuple(out) if self.several else (out,)
 
 
 def _output_of(joint: Callable[..., tuple], k: int) -> Callable[..., jax.Array]:
     """Output ``k`` of a function with several outputs, as a function of the same inputs."""
-    def fn(*args):
-        return joint(*args)[k]
+    def fn(*args, **kw):
+        return joint(*args, **kw)[k]
     return fn
 
 
@@ -148,9 +155,9 @@ class Spec(NamedTuple):
             if q.kind not in ("component", "connection", "goal") or q.name in seen:
                 continue
             if q.outputs:
-                f = Function(q.outputs[0], q.kind, q.outputs, q.joint, q.inputs, q.regime, q.passive, True)
+                f = Function(q.outputs[0], q.kind, q.outputs, q.joint, q.inputs, q.regime, q.passive, True, q.phased)
             else:
-                f = Function(q.name, q.kind, (q.name,), q.fn, q.inputs, q.regime, q.passive, False)
+                f = Function(q.name, q.kind, (q.name,), q.fn, q.inputs, q.regime, q.passive, False, q.phased)
             seen.update(f.outputs)
             out.append(f)
         return out
@@ -259,8 +266,8 @@ class Spec(NamedTuple):
             s = by.get(o)
             if s is None:
                 raise NetworkError(f"{q.kind} {q.outputs}: output {o!r} is not declared")
-            if (s.outputs, s.joint, s.inputs, s.regime, s.passive, s.kind) != \
-                    (q.outputs, q.joint, q.inputs, q.regime, q.passive, q.kind):
+            if (s.outputs, s.joint, s.inputs, s.regime, s.passive, s.kind, s.phased) != \
+                    (q.outputs, q.joint, q.inputs, q.regime, q.passive, q.kind, q.phased):
                 raise NetworkError(f"{q.kind} {q.outputs}: outputs {q.name!r} and {o!r} disagree on their "
                                    "function, inputs, kind or regime (declare them in one call)")
 
@@ -269,26 +276,36 @@ class Spec(NamedTuple):
         for f in self.functions():
             args = [jax.ShapeDtypeStruct(by[_input_name(i)].shape, jnp.float32) for i in f.inputs]
             label = f"{f.kind} {f.outputs if f.several else f.name!r}"
-            try:
-                out = jax.eval_shape(f.fn, *args)
-            except Exception as e:  # noqa: BLE001 - re-raised with the culprit named
-                shapes = {(_input_name(i)): by[_input_name(i)].shape for i in f.inputs}
-                raise NetworkError(f"{label} fails on its declared input shapes {shapes}: {e}") from e
-            if f.several:
-                if not isinstance(out, (tuple, list)):
-                    got = tuple(getattr(out, "shape", ()))
-                    raise NetworkError(f"{label} must return a tuple of {len(f.outputs)} values, one per output, "
-                                       f"got a single value of shape {got}")
-                if len(out) != len(f.outputs):
-                    raise NetworkError(f"{label} returns {len(out)} values, declared {len(f.outputs)} outputs")
-                outs = list(out)
-            else:
-                outs = [out]
-            for name, o in zip(f.outputs, outs):
-                got = tuple(getattr(o, "shape", ()))
-                if got != by[name].shape:
-                    what = f"output {name!r} of {label}" if f.several else label
-                    raise NetworkError(f"shape mismatch: {what} returns shape {got}, declared {by[name].shape}")
+            for estimating in ((True, False) if f.phased else (False,)):
+                try:
+                    out = jax.eval_shape(lambda *a: f.fn(*a, estimating=estimating) if f.phased else f.fn(*a), *args)
+                except Exception as e:  # noqa: BLE001 - re-raised with the culprit named
+                    shapes = {(_input_name(i)): by[_input_name(i)].shape for i in f.inputs}
+                    phase = f" (estimating={estimating})" if f.phased else ""
+                    raise NetworkError(f"{label}{phase} fails on its declared input shapes {shapes}: {e}") from e
+                self._check_outputs(f, label, out)
+        self._check_groups()
+
+    def _check_outputs(self, f: Function, label: str, out) -> None:
+        """The values ``f`` returns match its declared outputs (number and shapes)."""
+        by = self.by_name
+        if f.several:
+            if not isinstance(out, (tuple, list)):
+                got = tuple(getattr(out, "shape", ()))
+                raise NetworkError(f"{label} must return a tuple of {len(f.outputs)} values, one per output, "
+                                   f"got a single value of shape {got}")
+            if len(out) != len(f.outputs):
+                raise NetworkError(f"{label} returns {len(out)} values, declared {len(f.outputs)} outputs")
+            outs = list(out)
+        else:
+            outs = [out]
+        for name, o in zip(f.outputs, outs):
+            got = tuple(getattr(o, "shape", ()))
+            if got != by[name].shape:
+                what = f"output {name!r} of {label}" if f.several else label
+                raise NetworkError(f"shape mismatch: {what} returns shape {got}, declared {by[name].shape}")
+
+    def _check_groups(self) -> None:
         for a in self.of_kind("action"):
             if not isinstance(a.groups, str):
                 gid = np.asarray(a.groups)

@@ -195,11 +195,13 @@ class UnrolledNetwork:
         return flags[r] * value + (1.0 - flags[r]) * x
 
     def forward(self, action: dict, state: dict, sensed: dict, flags: jax.Array, *, horizon: int | None = None,
-                gate: Gate | None = None, apply: Apply | None = None) -> dict:
+                gate: Gate | None = None, apply: Apply | None = None, estimating: bool = False) -> dict:
         """Evaluate ticks 0..K-1 (eq. 1-2 in each); return every value of the last tick, the goal included.
 
         Every function runs once per tick (``apply(f, t, args)`` instead of
         ``f(*args)`` where given). ``flags``: Float[R] regime flags (1 frozen).
+        ``estimating``: the phase passed to phased functions (``True``: the
+        estimation tick; ``False``: a decision, also for ``apply``).
         """
         K = self.horizon if horizon is None else horizon
         known = {**state, **sensed}
@@ -213,6 +215,6 @@ class UnrolledNetwork:
             for f in self.functions + ([self.goal_fn] if t == K - 1 else []):
                 args = [self.read(f, t, k, prev_vals[i.name] if isinstance(i, Prev) else cur[i], flags, gate)
                         for k, i in enumerate(f.inputs)]
-                cur.update(zip(f.outputs, f(*args) if apply is None else apply(f, t, args)))
+                cur.update(zip(f.outputs, f(*args, estimating=estimating) if apply is None else apply(f, t, args)))
             prev_vals = cur
         return cur

@@ -70,6 +70,7 @@ def sensed_from_obs(obs, R0: np.ndarray, calib: np.ndarray, target: float, f_res
             z_end, side = _image_coords(det.end_ray), float(det.end_side)
     f32 = np.float32
     return {"z_ee": np.concatenate([obs.ee_pos, r]).astype(f32), "z_hand": np.array([obs.hand_command], f32),
+            "z_open": f32(obs.gripper_opening),
             "z_grip": f32(grasp_evidence(obs)), "z_block": f32(contact_evidence(obs, f_rest)),
             "z_cam": z_cam.astype(f32), "w_det": f32(w), "z_end": z_end.astype(f32), "end_side": f32(side),
             "calib": calib, "target": f32(target)}

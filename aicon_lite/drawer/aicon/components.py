@@ -1,12 +1,11 @@
 """The drawer network's components (eq. 1) and active interconnections (eq. 2), as pure functions.
 
-Every function takes the values of its inputs, the :class:`~.params.DrawerParams` and
-``real``, a Python bool fixed when the network is declared: ``True`` for the estimation
-tick (the world's measurements), ``False`` for decisions (predicted measurements: no
-innovation, covariances shrink as the measurement models at the candidate pose say). The
-network is declared once per phase (:func:`~.network.declare`), so updates that only
-negative evidence or robustness triggers exist in the estimation tick alone and cost the
-decision's Jacobians nothing.
+Every function takes the values of its inputs, ``estimating`` and the
+:class:`~.params.DrawerParams`. ``estimating`` is a Python bool the core passes to phased
+functions: ``True`` in the estimation tick (the world's measurements), ``False`` in
+decisions (predicted measurements: no innovation; covariances shrink as the measurement
+models at the candidate pose say). Updates that only negative evidence or robustness
+trigger exist in the estimation tick alone and cost the decision's Jacobians nothing.
 
 The handle estimator (``x_drawer``, ``Sigma_drawer``) per tick:
 
@@ -54,16 +53,16 @@ def _window(a: Array, half: float, soft: float) -> Array:
 
 
 # ----------------------------------------------------------------- proprioception
-def x_ee(x_prev: Array, a_ee: Array, z_ee: Array, real: bool, par: DrawerParams) -> Array:
+def x_ee(x_prev: Array, a_ee: Array, z_ee: Array, estimating: bool, par: DrawerParams) -> Array:
     """EE pose (6: TCP position, rotation vector w.r.t. the start): prediction from the twist, then proprioception."""
     pred = x_prev + par.dt * a_ee * _caps(par)
-    return z_ee if real else pred
+    return z_ee if estimating else pred
 
 
-def x_hand(x_prev: Array, a_hand: Array, z_hand: Array, real: bool, par: DrawerParams) -> Array:
+def x_hand(x_prev: Array, a_hand: Array, z_hand: Array, estimating: bool, par: DrawerParams) -> Array:
     """Hand opening (1: 0 closed .. 1 open): prediction from the rate command, then the measured command."""
     pred = x_prev + par.dt * par.hand_rate * a_hand
-    return z_hand if real else pred
+    return z_hand if estimating else pred
 
 
 # ----------------------------------------------------------------- interconnections
@@ -80,9 +79,9 @@ def p_visible(x_drawer_prev: Array, x_ee_: Array, calib: Array, par: DrawerParam
         _window(ay, par.vis_margin * jnp.arctan(ty), par.vis_soft)
 
 
-def w_cam(p_vis: Array, w_det: Array, real: bool) -> Array:
+def w_cam(p_vis: Array, w_det: Array, estimating: bool) -> Array:
     """Camera -> handle weight: the detection in estimation ticks, ``p_visible`` in decisions (regime input)."""
-    return w_det if real else p_vis
+    return w_det if estimating else p_vis
 
 
 def grasp_quality(x_ee_: Array, x_hand_: Array, handle: Gaussian, x_kin_: Array, calib: Array, enclose: Array,
@@ -113,23 +112,23 @@ def grasp_quality(x_ee_: Array, x_hand_: Array, handle: Gaussian, x_kin_: Array,
     return k_pos * k_rot * (h + (1.0 - h) * n * enclose) * (1.0 - 0.5 * h)
 
 
-def enclose_of(z_hand: Array, z_grip: Array, par: DrawerParams) -> Array:
-    """Can the fingers still close around the bar? (the hand is wider than the bar, or it holds something)."""
-    return jnp.maximum(z_grip, jax.nn.sigmoid((z_hand - par.enclose_cmd) / par.hand_soft))
+def enclose_of(z_open: Array, z_grip: Array, par: DrawerParams) -> Array:
+    """Can the fingers still close around the bar? (not yet closer together than the bar is thick, or holding it)."""
+    return jnp.maximum(z_grip, jax.nn.sigmoid((z_open - par.miss_open) / par.open_soft))
 
 
 def p_grasped(x_ee_: Array, x_hand_: Array, x_drawer_: Array, Sigma_drawer: Array, x_kin_prev: Array,
-              z_grip: Array, z_hand: Array, calib: Array, real: bool, par: DrawerParams) -> Array:
+              z_grip: Array, z_open: Array, calib: Array, estimating: bool, par: DrawerParams) -> Array:
     """Likelihood of holding the handle.
 
     Estimation ticks: the hand's grasp evidence. Decisions: the expected grasp quality
     (:func:`grasp_quality`), or the evidence if the hand stays closed,
     ``1 - (1 - k)(1 - z_grip (1 - x_hand))``.
     """
-    if real:
+    if estimating:
         return z_grip
     k = grasp_quality(x_ee_, x_hand_, Gaussian(x_drawer_, Sigma_drawer), x_kin_prev, calib,
-                      enclose_of(z_hand, z_grip, par), par)
+                      enclose_of(z_open, z_grip, par), par)
     keep = z_grip * jnp.clip(1.0 - x_hand_, 0.0, 1.0)
     return 1.0 - (1.0 - k) * (1.0 - keep)
 
@@ -140,26 +139,27 @@ def w_grasp(p: Array) -> Array:
 
 
 # ----------------------------------------------------------------- the handle
-def release_of(w_grasp_prev: Array, z_grip: Array, real: bool) -> Array:
+def release_of(w_grasp_prev: Array, z_grip: Array, estimating: bool) -> Array:
     """How much grasp was lost since the tick before (estimation ticks only)."""
-    return jax.nn.relu(w_grasp_prev - z_grip) if real else jnp.zeros(())
+    return jax.nn.relu(w_grasp_prev - z_grip) if estimating else jnp.zeros(())
 
 
-def handle_predict(x: Array, P: Array, a_ee: Array, w_grasp_prev: Array, release: Array,
+def handle_predict(x: Array, P: Array, a_ee: Array, axis: Array, w_grasp_prev: Array, release: Array,
                    par: DrawerParams) -> Gaussian:
-    """Prediction of the handle: it moves with the commanded EE velocity while held (by the
-    grasp of the tick before); drift while free, slip while held, a large noise once when lost."""
-    x = x + w_grasp_prev * par.dt * par.v_max * a_ee[:3]
+    """Prediction of the handle: while held (by the grasp of the tick before) it moves with the
+    commanded EE velocity along the drawer's axis (the drawer runs on a rail); drift while free,
+    slip while held, a large noise once when lost."""
+    x = x + w_grasp_prev * par.dt * par.v_max * (axis @ a_ee[:3]) * axis
     q2 = (1.0 - w_grasp_prev) * par.q_handle ** 2 + w_grasp_prev * par.q_slip ** 2 + release * par.q_release ** 2
     return Gaussian(x, P + q2 * jnp.eye(3))
 
 
-def _negative_evidence(g: Gaussian, x_ee_: Array, axis: Array, w_det: Array, z_grip: Array, z_hand: Array,
+def _negative_evidence(g: Gaussian, x_ee_: Array, axis: Array, w_det: Array, z_grip: Array, z_open: Array,
                        z_block: Array, calib: Array, par: DrawerParams) -> Gaussian:
     """One likelihood for what the hand, the wrist and the camera did *not* sense.
 
-    * closed on nothing (``e_miss``): a bar at ``x`` would lie in the volume the closing
-      fingers swept (between the finger pads across the bar, up to the fingertips along
+    * closed on nothing (``e_miss``: the fingers are closer together than the bar is wide
+      and hold nothing): a bar at ``x`` would lie in the volume the closing fingers swept (between the finger pads across the bar, up to the fingertips along
       the approach, within the bar's length along it): ``L *= 1 - e_miss in_sweep(x)``;
     * blocked (``e_blk``: the wrist feels contact, the hand is open and holds nothing):
       the bar is not further ahead than the grasp point: ``L *= 1 - e_blk ahead(x)``;
@@ -170,7 +170,7 @@ def _negative_evidence(g: Gaussian, x_ee_: Array, axis: Array, w_det: Array, z_g
     n = R[:, 2]
     c_grasp = p - par.grasp_offset * n
     s = par.contact_soft
-    closed = jax.nn.sigmoid((par.enclose_cmd - z_hand) / par.hand_soft)
+    closed = jax.nn.sigmoid((par.miss_open - z_open) / par.open_soft)
     e_miss = (1.0 - z_grip) * closed
     e_blk = z_block * (1.0 - z_grip) * (1.0 - closed)
     e_nd = 1.0 - w_det
@@ -200,29 +200,34 @@ def _grasp_measurement(g: Gaussian, x_ee_: Array, z_grip: Array, calib: Array, p
 
 
 def _camera_noise(a: Array, b: Array, share: Array, f: Array, depth: Array, par: DrawerParams) -> Array:
-    """Bearing noise (2, 2) of the centroid: pixel noise, inflated for correlated errors over
-    ``corr_ticks``; a model error of the bar's apparent thickness (capsule ends, the width of
-    the mask), which grows as the camera comes close; and one along the bar that grows as
-    less of it is in view (measured against rendered views: a few pixels for a bar cut in
-    half at 10 cm, tens of pixels when only its tip shows)."""
+    """Bearing noise (2, 2) of the centroid.
+
+    Pixel noise, inflated for errors correlated over ``corr_ticks``; and the model's own
+    error, measured against rendered views: a share of the bar's apparent radius (capsule
+    ends, the mask's width; a few tenths of a pixel for a bar in view at 30 cm, several
+    pixels at 10 cm) and, along the bar, a share of its image length out of view (tens of
+    pixels when only its tip shows). Model errors are systematic (the same view gives the
+    same error), so they count as if repeated measurements were independent only once per
+    ``model_ticks``: their variance is inflated by that factor.
+    """
     pix = (par.pix_std / f) ** 2 * par.corr_ticks
-    thick = (par.cap_model * par.bar_radius / jnp.maximum(depth, 0.02)) ** 2
-    along = par.seg_model * (1.0 - share) * (b - a)
+    thick = (par.cap_model * par.bar_radius / jnp.maximum(depth, 0.02)) ** 2 * par.model_ticks
+    along = par.seg_model * (1.0 - share) * (b - a) * jnp.sqrt(par.model_ticks)
     return (pix + thick) * jnp.eye(2) + jnp.outer(along, along)
 
 
 def handle(x_prev: Array, P_prev: Array, x_kin_prev: Array, a_ee: Array, x_ee_: Array, w_cam_: Array,
            w_grasp_prev: Array, z_cam: Array, w_det: Array, z_end: Array, end_side: Array, z_grip: Array,
-           z_hand: Array, z_block: Array, calib: Array, real: bool, par: DrawerParams) -> tuple[Array, Array]:
+           z_open: Array, z_block: Array, calib: Array, estimating: bool, par: DrawerParams) -> tuple[Array, Array]:
     """The handle estimator: ``(x_drawer (3,), Sigma_drawer (3, 3))`` of this tick (see the module docstring)."""
-    g = handle_predict(x_prev, P_prev, a_ee, w_grasp_prev, release_of(w_grasp_prev, z_grip, real), par)
     axis = G.axis_of(x_kin_prev[0], x_kin_prev[1])
-    if real:
-        g = _negative_evidence(g, x_ee_, axis, w_det, z_grip, z_hand, z_block, calib, par)
+    g = handle_predict(x_prev, P_prev, a_ee, axis, w_grasp_prev, release_of(w_grasp_prev, z_grip, estimating), par)
+    if estimating:
+        g = _negative_evidence(g, x_ee_, axis, w_det, z_grip, z_open, z_block, calib, par)
         g = _grasp_measurement(g, x_ee_, z_grip, calib, par)
     _, _, f = G.image_bounds(calib)
 
-    if real:
+    if estimating:
         def centroid(y):
             return G.segment_view(y, axis, x_ee_, calib, par.bar_half, par.bar_radius)[0]
 
@@ -237,8 +242,8 @@ def handle(x_prev: Array, P_prev: Array, x_kin_prev: Array, a_ee: Array, x_ee_: 
         _, share, a, b = jax.lax.stop_gradient(G.segment_view(g.mean, axis, x_ee_, calib, par.bar_half, par.bar_radius))
         depth = jax.lax.stop_gradient(G.to_cam(g.mean, x_ee_, calib)[2])
         Rc = _camera_noise(a, b, share, f, depth, par)
-    g = E.robust_update(g, z_cam, centroid, Rc, w_cam_, real, par.outlier_prior, par.outlier_std, par.iekf_iters)
-    if real:
+    g = E.robust_update(g, z_cam, centroid, Rc, w_cam_, estimating, par.outlier_prior, par.outlier_std, par.iekf_iters)
+    if estimating:
         # segment perception: the bearing of the visible end of a bar cut by a side of the image
         def end(y):
             _, _, ea, eb = G.segment_view(y, axis, x_ee_, calib, par.bar_half, par.bar_radius)
@@ -248,9 +253,8 @@ def handle(x_prev: Array, P_prev: Array, x_kin_prev: Array, a_ee: Array, x_ee_: 
             return e + end_side * par.bar_radius / z * d / jnp.sqrt(d @ d + 1e-12) * jnp.sign(d[0] + 1e-12)
 
         depth = G.to_cam(g.mean, x_ee_, calib)[2]
-        Re = ((par.pix_std / f) ** 2 * par.corr_ticks + (par.cap_model * par.bar_radius / jnp.maximum(depth, 0.02)) ** 2) \
-            * jnp.eye(2)
-        g = E.robust_update(g, z_end, end, Re, jnp.abs(end_side), real, par.outlier_prior, par.outlier_std,
+        Re = _camera_noise(jnp.zeros(2), jnp.zeros(2), 1.0, f, depth, par)
+        g = E.robust_update(g, z_end, end, Re, jnp.abs(end_side), estimating, par.outlier_prior, par.outlier_std,
                             par.iekf_iters)
     return g.mean, E.floor_diag(g.cov, par.sig_min)
 
@@ -262,7 +266,7 @@ def handle_of(k: Array) -> Array:
 
 
 def kin(k_prev: Array, P_prev: Array, a_ee: Array, x_drawer_prev: Array, Sigma_drawer_prev: Array,
-        x_drawer_: Array, Sigma_drawer: Array, w_grasp_prev: Array, z_grip: Array, real: bool,
+        x_drawer_: Array, Sigma_drawer: Array, w_grasp_prev: Array, z_grip: Array, estimating: bool,
         par: DrawerParams) -> tuple[Array, Array]:
     """The joint estimator: ``(x_kin (6,), Sigma_kin (6, 6))`` of this tick.
 
@@ -275,10 +279,10 @@ def kin(k_prev: Array, P_prev: Array, a_ee: Array, x_drawer_prev: Array, Sigma_d
     """
     a = G.axis_of(k_prev[0], k_prev[1])
     k = k_prev.at[2].add(w_grasp_prev * par.dt * par.v_max * (a @ a_ee[:3]))
-    release = release_of(w_grasp_prev, z_grip, real)
-    pred = handle_predict(x_drawer_prev, Sigma_drawer_prev, a_ee, w_grasp_prev, release, par)
+    release = release_of(w_grasp_prev, z_grip, estimating)
+    pred = handle_predict(x_drawer_prev, Sigma_drawer_prev, a_ee, a, w_grasp_prev, release, par)
     post = Gaussian(x_drawer_, Sigma_drawer)
-    if not real:
+    if not estimating:
         # a decision: the handle's predicted update only gains information, its mean stays.
         # What it gains is read from its posterior; its prediction is held fixed, else the
         # gain would split into two large opposite paths (through the prediction's and the
@@ -301,9 +305,14 @@ def kin(k_prev: Array, P_prev: Array, a_ee: Array, x_drawer_prev: Array, Sigma_d
 
 
 # ----------------------------------------------------------------- goal and nominal action
-def goal(x_kin_: Array, Sigma_kin: Array, target: Array) -> Array:
-    """``g = E[(q - q*)^2] = (mu_q - q*)^2 + Sigma_qq`` (the paper's ``(q - 0.20 m)^2``, in expectation)."""
-    return (x_kin_[2] - target) ** 2 + Sigma_kin[2, 2]
+def goal(x_kin_: Array, target: Array) -> Array:
+    """The paper's goal ``g(q) = (q - q*)^2`` of the estimated opening (``q* = 0.20 m``).
+
+    Of the mean, as in the paper's fig. 4, where no gradient path runs through the joint's
+    covariance: information is worth gathering only where it makes the grasp likelier
+    (``Sigma_drawer -> p_grasped``). At the target every gradient vanishes and the robot holds.
+    """
+    return (x_kin_[2] - target) ** 2
 
 
 def nominal_pull(known: dict, par: DrawerParams) -> Array:

@@ -34,7 +34,6 @@ import jax.numpy as jnp
 import numpy as np
 
 from ...core.select import MODES
-from ..fastpaths import FastDecider
 from . import adapters as A
 from . import network as NW
 from .params import DEFAULT, DrawerParams
@@ -90,17 +89,14 @@ def _descend(g: jax.Array) -> jax.Array:
 
 
 class Decider:
-    """The compiled estimation tick + decision of one parameter set (cached per process)."""
+    """The compiled control tick (estimate, decide, descend, check) of one parameter set, cached per process."""
 
     _cache: dict = {}
 
     def __init__(self, par: DrawerParams):
         enable_compile_cache()
         self.par = par
-        self.est = NW.build(par, True)
-        self.dec = NW.build(par, False)
-        self.fast = FastDecider(self.dec)
-        self.paths = self.dec.paths
+        self.net = NW.build(par)
         self._step = jax.jit(self._impl)
 
     @classmethod
@@ -109,16 +105,14 @@ class Decider:
             cls._cache[par] = cls(par)
         return cls._cache[par]
 
-    def _impl(self, state, action, sensed, enabled, mode, adapt, key, steps: StepState):
-        state, vals = self._tick(state, action, sensed)
-        key, sub = jax.random.split(key)
+    def _impl(self, state, action, sensed, toggles, adapt, key, steps: StepState):
         zero = {k: jnp.zeros_like(v) for k, v in action.items()}
-        out = self.fast._impl(state, zero, sensed, enabled, mode, sub)
-        sel = out.selection
+        state, vals, out, key = self.net.step_pure(state, action, sensed, zero, {}, toggles, key)
+        sel, mode = out.selection, toggles.mode
         grad = jax.tree.map(lambda t, d: jnp.where(mode == MODES["sum"], t, d), out.total, sel.direction)
         g_ee, g_h = grad["a_ee"], grad["a_hand"]
         a7 = jnp.concatenate([_descend(g_ee[:3]), _descend(g_ee[3:]), _descend(g_h)])
-        xh = vals["x_hand"][0]
+        xh = vals["x_hand"][0]  # keep the hand command inside [0, 1]: no push against the end stops
         a7 = a7.at[6].set(jnp.where(((xh >= 1.0) & (a7[6] > 0)) | ((xh <= 0.0) & (a7[6] < 0)), 0.0, a7[6]))
         path = jnp.where(mode == MODES["sum"], -1, sel.path)
         scaled, new_steps = step_scale(a7, path, steps)
@@ -128,17 +122,12 @@ class Decider:
         stop = jnp.where(~finite, 1, jnp.where(jnp.trace(vals["Sigma_drawer"]) > 1.0, 2,
                                               jnp.where(jnp.abs(vals["x_kin"][2]) > 2.0, 3, 0)))
         a7 = jnp.where(stop > 0, 0.0, a7)
-        action = {"a_ee": a7[:6], "a_hand": a7[6:]}
         report = {"a": a7, "path": sel.path, "group": sel.group, "norms": sel.norms.max(axis=1), "stop": stop,
                   **{k: vals[k] for k in LOGGED}}
-        return state, action, key, steps, report
+        return state, {"a_ee": a7[:6], "a_hand": a7[6:]}, key, steps, report
 
-    def _tick(self, state, action, sensed):
-        return self.est._tick_impl(state, action, sensed, jnp.asarray(self.est.flags()))
-
-    def step(self, state, action, sensed, enabled, mode, adapt, key, steps):
-        return self._step(state, action, sensed, enabled, jnp.asarray(mode, jnp.int32), jnp.asarray(adapt), key,
-                          steps)
+    def step(self, state, action, sensed, toggles, adapt, key, steps):
+        return self._step(state, action, sensed, toggles, jnp.asarray(adapt), key, steps)
 
 
 def prior_belief(scenario, info0):
@@ -182,7 +171,7 @@ class AiconController:
             raise ValueError(f"mode must be one of {sorted(MODES)}, got {mode!r}")
         self.d = Decider.of(par)
         self.par, self.mode, self.passive = par, MODES[mode], tuple(passive)
-        self.enabled = jnp.asarray(self.d.dec.enabled(self.passive))
+        self.toggles = self.d.net.toggles(self.passive, mode)
         self.step_adapt, self.target, self.seed = bool(step_adapt), float(target), int(seed)
 
     @classmethod
@@ -192,7 +181,7 @@ class AiconController:
         return cls(seed=seed, target=target, **VARIANTS[name])
 
     def path_labels(self) -> list[str]:
-        return self.d.dec.path_labels()
+        return self.d.net.path_labels()
 
     def reset(self, obs, prior) -> None:
         mean, cov, axis, axis_cov, q0 = prior
@@ -207,7 +196,7 @@ class AiconController:
     def step(self, obs) -> Decision:
         sensed = A.sensed_from_obs(obs, self.R0, self.calib, self.target, self.f_rest)
         self.state, self.action, self.key, self.steps, rep = self.d.step(
-            self.state, self.action, sensed, self.enabled, self.mode, self.step_adapt, self.key, self.steps)
+            self.state, self.action, sensed, self.toggles, self.step_adapt, self.key, self.steps)
         rep = jax.device_get(rep)
         values = {k: rep[k] for k in LOGGED}
         a = np.asarray(rep["a"], float)

@@ -11,7 +11,7 @@ and a confident belief that the evidence contradicts loses its confidence instea
 locking in. The widened belief is what makes the information paths of the decision
 (viewpoint change, visibility) worth taking again.
 
-* :func:`iekf_update`: weighted, iterated EKF update; its innovation is scaled by ``real``
+* :func:`iekf_update`: weighted, iterated EKF update; its innovation is scaled by ``estimating``
   (0 in decisions: the predicted measurement, so the mean is untouched while the
   covariance shrinks as the measurement model at the candidate pose says).
 * :func:`robust_update`: :func:`iekf_update` inside the mixture (measurements that may
@@ -46,7 +46,7 @@ def floor_diag(P: Array, var_min: float) -> Array:
     return P + jnp.diag(jax.nn.relu(var_min - jnp.diag(P)))
 
 
-def iekf_update(g: Gaussian, z: Array, h: Callable[[Array], Array], R: Array, weight, real: bool = True,
+def iekf_update(g: Gaussian, z: Array, h: Callable[[Array], Array], R: Array, weight, estimating: bool = True,
                 iters: int = 2) -> Gaussian:
     """Weighted iterated EKF update (Gauss-Newton on ``h``), Joseph-form covariance.
 
@@ -54,16 +54,16 @@ def iekf_update(g: Gaussian, z: Array, h: Callable[[Array], Array], R: Array, we
         g: prior ``N(x, P)``, x (n,), P (n, n).
         z: measurement (m,); h: measurement model (n,) -> (m,); R: noise (m, m).
         weight: scales the gain (0: no update; the switching weight of eq. 2).
-        real: ``True`` in estimation ticks; ``False`` in decisions (the measurement is the
+        estimating: ``True`` in estimation ticks; ``False`` in decisions (the measurement is the
             predicted one: the mean stays, the covariance shrinks as the model at the mean says).
     """
     x, P = g
     xi = x
-    for _ in range(iters if real else 1):
+    for _ in range(iters if estimating else 1):
         H = jax.jacfwd(h)(xi)
         S = H @ P @ H.T + R
         K = weight * L.solve(S, H @ P).T
-        if real:
+        if estimating:
             xi = x + K @ (z - h(xi) - H @ (x - xi))
     IKH = jnp.eye(x.shape[0], dtype=P.dtype) - K @ H
     return Gaussian(xi, symmetrize(IKH @ P @ IKH.T + K @ R @ K.T))
@@ -94,7 +94,7 @@ def widen(g: Gaussian, std: float) -> Gaussian:
     return Gaussian(g.mean, g.cov + std * std * jnp.eye(g.mean.shape[0], dtype=g.cov.dtype))
 
 
-def robust_update(g: Gaussian, z: Array, h: Callable[[Array], Array], R: Array, weight, real: bool,
+def robust_update(g: Gaussian, z: Array, h: Callable[[Array], Array], R: Array, weight, estimating: bool,
                   outlier_prior: float, outlier_std: float, iters: int = 2) -> Gaussian:
     """:func:`iekf_update` of a belief that may be wrong (estimation ticks; plain in decisions).
 
@@ -103,11 +103,11 @@ def robust_update(g: Gaussian, z: Array, h: Callable[[Array], Array], R: Array, 
     belief; its :func:`contradiction` (times ``weight``: nothing measured, nothing
     contradicted) weights the updated widened component in the collapse.
     """
-    inlier = iekf_update(g, z, h, R, weight, real, iters)
-    if not real:
+    inlier = iekf_update(g, z, h, R, weight, estimating, iters)
+    if not estimating:
         return inlier
     wide = widen(g, outlier_std)
-    out = iekf_update(wide, z, h, R, weight, real, iters)
+    out = iekf_update(wide, z, h, R, weight, estimating, iters)
     H = jax.jacfwd(h)(g.mean)
     nu = z - h(g.mean)
     l_in = L.log_normal(nu, H @ g.cov @ H.T + R)

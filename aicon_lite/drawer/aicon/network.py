@@ -4,7 +4,7 @@ Quantities of one tick (``prev``: the tick before)::
 
     actions     a_ee (6: EE twist in units of the speed caps, world axes), a_hand (1: hand rate, caps)
     sensed      z_ee (6: TCP position, rotation vector w.r.t. the start), z_hand (hand command),
-                z_grip (grasp evidence), z_block (contact evidence), z_cam (2: mask centroid,
+                z_open (finger opening), z_grip (grasp evidence), z_block (contact evidence), z_cam (2: mask centroid,
                 normalised), w_det (1 detected, 0 not), z_end, end_side (visible end of a cut
                 bar, segment perception only), calib (24), target (q*)
     components  x_ee, x_hand                   proprioception
@@ -15,7 +15,7 @@ Quantities of one tick (``prev``: the tick before)::
                 w_cam      <- p_visible, w_det                    regime: p_visible
                 p_grasped  <- x_ee, x_hand, x_drawer, Sigma_drawer, prev x_kin, ...   regime: Sigma_drawer
                 w_grasp    <- p_grasped                           regime: p_grasped
-    goal        g = E[(q - q*)^2]
+    goal        g = (q - q*)^2 of the estimated opening
 
 Two ticks are unrolled (``horizon = 2``); the second one applies the nominal pull along the
 estimated axis (:func:`~.components.nominal_pull`), so the value of *being grasped* in the
@@ -24,7 +24,7 @@ first tick is what a pull would then achieve. The sub-behaviours of §V-B are pa
 with the EE); **approach** ``a_ee -> x_ee -> p_grasped -> w_grasp ⇒ x_kin -> g``; **grasp**
 ``a_hand -> x_hand -> p_grasped -> ...``; **view change** ``a_ee -> x_ee -> Sigma_drawer ->
 p_grasped -> ...`` (a new viewpoint shrinks the handle's covariance, which raises the
-expected grasp quality; also ``Sigma_drawer -> Sigma_kin -> g``); **visibility**
+expected grasp quality); **visibility**
 ``a_ee -> x_ee -> p_visible -> w_cam -> Sigma_drawer -> ...``.
 """
 from __future__ import annotations
@@ -39,22 +39,22 @@ from .geometry import CALIB_SIZE
 from .params import DEFAULT, DrawerParams
 
 #: The "reduced" ablation (fig. 6): the viewpoint interconnections made passive (their regime
-#: inputs frozen): ``w_cam`` (p_visible: behaviour b), and the readers of the handle's
-#: uncertainty, ``p_grasped`` and ``Sigma_kin`` (Sigma_drawer: the uncertainty-reduction paths).
-REDUCED = ("w_cam", "p_grasped", "Sigma_kin")
+#: inputs frozen): ``w_cam`` (p_visible: behaviour b) and ``p_grasped``'s reading of the
+#: handle's uncertainty (Sigma_drawer: the uncertainty-reduction paths, behaviour a).
+REDUCED = ("w_cam", "p_grasped")
 
 HANDLE_INPUTS = (prev("x_drawer"), prev("Sigma_drawer"), prev("x_kin"), "a_ee", "x_ee", "w_cam", prev("w_grasp"),
-                 "z_cam", "w_det", "z_end", "end_side", "z_grip", "z_hand", "z_block", "calib")
+                 "z_cam", "w_det", "z_end", "end_side", "z_grip", "z_open", "z_block", "calib")
 KIN_INPUTS = (prev("x_kin"), prev("Sigma_kin"), "a_ee", prev("x_drawer"), prev("Sigma_drawer"), "x_drawer",
               "Sigma_drawer", prev("w_grasp"), "z_grip")
 
 
-def declare(par: DrawerParams = DEFAULT, real: bool = True) -> Network:
+def declare(par: DrawerParams = DEFAULT) -> Network:
     """The network of fig. 4 for the parameters ``par`` (not yet compiled).
 
-    ``real``: the phase its functions are specialised for, ``True`` the estimation tick
-    (the world's measurements), ``False`` a decision (predicted measurements). Both
-    phases have the same quantities, edges and paths; only their functions differ.
+    Every function is *phased* (it is told whether it runs in the estimation tick or in a
+    decision); each Gaussian estimator is one function with two outputs, its mean and
+    covariance, updated together once per tick.
     """
     P = functools.partial
     net = Network()
@@ -63,6 +63,7 @@ def declare(par: DrawerParams = DEFAULT, real: bool = True) -> Network:
     for name, shape, doc in (
             ("z_ee", (6,), "TCP position and rotation vector w.r.t. the start orientation"),
             ("z_hand", (1,), "hand opening command 0..1"),
+            ("z_open", (), "measured finger opening (m)"),
             ("z_grip", (), "grasp evidence of the hand 0..1"),
             ("z_block", (), "contact evidence of the wrist force 0..1"),
             ("z_cam", (2,), "mask centroid, normalised image coordinates"),
@@ -72,36 +73,31 @@ def declare(par: DrawerParams = DEFAULT, real: bool = True) -> Network:
             ("calib", (CALIB_SIZE,), "start orientation, camera extrinsics and image bounds"),
             ("target", (), "the task's target opening q* (m)")):
         net.sensed(name, shape, doc=doc)
-    net.component("x_ee", P(C.x_ee, real=real, par=par), inputs=(prev("x_ee"), "a_ee", "z_ee"), shape=(6,),
+    net.component("x_ee", P(C.x_ee, par=par), inputs=(prev("x_ee"), "a_ee", "z_ee"), shape=(6,), phased=True,
                   doc="EE pose (proprioception)")
-    net.component("x_hand", P(C.x_hand, real=real, par=par), inputs=(prev("x_hand"), "a_hand", "z_hand"), shape=(1,),
-                  doc="hand, 0 closed .. 1 open")
+    net.component("x_hand", P(C.x_hand, par=par), inputs=(prev("x_hand"), "a_hand", "z_hand"), shape=(1,),
+                  phased=True, doc="hand, 0 closed .. 1 open")
     net.connection("p_visible", P(C.p_visible, par=par), inputs=(prev("x_drawer"), "x_ee", "calib"), shape=(),
                    doc="the handle is in the camera's field of view")
-    net.connection("w_cam", P(C.w_cam, real=real), inputs=("p_visible", "w_det"), shape=(), regime=("p_visible",),
+    net.connection("w_cam", C.w_cam, inputs=("p_visible", "w_det"), shape=(), regime=("p_visible",), phased=True,
                    doc="camera -> handle interconnection weight")
 
-    def handle(*a):
-        return C.handle(*a[:12], a[12][0], *a[13:], real=real, par=par)
-
-    net.component("x_drawer", lambda *a: handle(*a)[0], inputs=HANDLE_INPUTS, shape=(3,), doc="handle position")
-    net.component("Sigma_drawer", lambda *a: handle(*a)[1], inputs=HANDLE_INPUTS, shape=(3, 3),
-                  doc="handle position covariance")
+    net.component(("x_drawer", "Sigma_drawer"), P(C.handle, par=par), inputs=HANDLE_INPUTS, shape=((3,), (3, 3)), phased=True,
+                  doc=("handle position", "handle position covariance"))
     net.connection("p_grasped",
-                   lambda xe, xh, xd, S, k, zg, zh, c: C.p_grasped(xe, xh[0], xd, S, k, zg, zh[0], c, real, par),
-                   inputs=("x_ee", "x_hand", "x_drawer", "Sigma_drawer", prev("x_kin"), "z_grip", "z_hand",
-                           "calib"), shape=(), regime=("Sigma_drawer",), doc="likelihood of holding the handle")
+                   lambda xe, xh, xd, S, k, zg, zo, c, estimating: C.p_grasped(xe, xh[0], xd, S, k, zg, zo, c,
+                                                                                estimating, par),
+                   inputs=("x_ee", "x_hand", "x_drawer", "Sigma_drawer", prev("x_kin"), "z_grip", "z_open", "calib"),
+                   shape=(), regime=("Sigma_drawer",), phased=True, doc="likelihood of holding the handle")
     net.connection("w_grasp", C.w_grasp, inputs=("p_grasped",), shape=(), regime=("p_grasped",),
                    doc="EE -> handle / joint interconnection weight")
-    net.component("x_kin", lambda *a: C.kin(*a, real=real, par=par)[0], inputs=KIN_INPUTS, shape=(6,),
-                  doc="joint: axis (phi, theta), opening q, closed handle position p")
-    net.component("Sigma_kin", lambda *a: C.kin(*a, real=real, par=par)[1], inputs=KIN_INPUTS, shape=(6, 6),
-                  regime=("Sigma_drawer",), doc="joint covariance")
-    net.goal("g", C.goal, inputs=("x_kin", "Sigma_kin", "target"), doc="E[(q - q*)^2]")
+    net.component(("x_kin", "Sigma_kin"), P(C.kin, par=par), inputs=KIN_INPUTS, shape=((6,), (6, 6)), phased=True,
+                  doc=("joint: axis (phi, theta), opening q, closed handle position p", "joint covariance"))
+    net.goal("g", C.goal, inputs=("x_kin", "target"), doc="(q - q*)^2")
     return net
 
 
 @functools.lru_cache(maxsize=4)
-def build(par: DrawerParams = DEFAULT, real: bool = True):
-    """The compiled network for ``par`` and phase ``real`` (cached per process)."""
-    return declare(par, real).build(horizon=par.horizon)
+def build(par: DrawerParams = DEFAULT):
+    """The compiled network for ``par`` (Jacobian-product path gradients; cached per process)."""
+    return declare(par).build(horizon=par.horizon, backend="jacobian")

@@ -37,14 +37,16 @@ class DrawerParams(NamedTuple):
     tol_vert: float = 0.010                #: m, tolerance across the bar (fingers above and below it)
     tol_rot: float = 0.15                  #: rad, tolerance of the approach direction
     near: float = 0.012                    #: m, scale of "fingers around the bar" (closing helps only here)
-    enclose_cmd: float = 0.10              #: hand command below which an empty hand can no longer enclose the bar
-    hand_soft: float = 0.03                #: softness (hand command units) of the enclose switches
+    miss_open: float = 0.013               #: m, fingers closer than this hold nothing between their pads (the
+                                           #: bar is 22 mm thick; pinched near the fingertips it reads down to 14 mm)
+    open_soft: float = 0.001               #: m, softness of that switch
 
     # -- camera model (the intrinsics are inputs: ``calib``)
     pix_std: float = 2.0                   #: px, bearing noise of one detection (centroid + detector)
-    corr_ticks: float = 4.0                #: ticks over which bearing errors are correlated (noise inflation)
-    seg_model: float = 0.15                #: centroid model error along the bar, per share of its image length out of view
-    cap_model: float = 0.5                 #: share of the bar's apparent radius: model error of centroid and end
+    corr_ticks: float = 4.0                #: ticks over which pixel noise is correlated (noise inflation)
+    cap_model: float = 0.15                #: model error of centroid and end, in units of the bar's apparent radius
+    seg_model: float = 0.10                #: model error along the bar, per share of its image length out of view
+    model_ticks: float = 25.0              #: ticks over which model errors persist (systematic: counted once per second)
     vis_soft: float = 0.08                 #: rad, softness of the field-of-view window (heavy-tailed outside)
     vis_margin: float = 0.9                #: share of the half field of view inside which the centre counts as in view
     det_miss: float = 0.05                 #: probability that the detector misses a handle in view
