@@ -45,7 +45,6 @@ def demo_core(out: Path) -> None:
 def demo_drawer_world(out: Path) -> None:
     """Fallback drawer part of the demo while the AICON drawer controller is not installed:
     the MuJoCo world with the scripted (ground-truth) opener, written to a video."""
-    os.environ.setdefault("MUJOCO_GL", "egl")
     from .drawer.env import DrawerEnv
     from .drawer.scenario import load_scenario
     from .drawer.scripted import run_scripted

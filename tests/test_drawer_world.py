@@ -1,25 +1,21 @@
-"""Tests of the MuJoCo drawer world (issue 4): headless (MUJOCO_GL=egl), < 2 min on 2 cores."""
+"""Tests of the MuJoCo drawer world: headless (the package sets MUJOCO_GL=egl), < 2 min on 2 cores."""
 from __future__ import annotations
 
-import os
+import dataclasses
+import json
+import math
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-
-import dataclasses  # noqa: E402
-import json  # noqa: E402
-import math  # noqa: E402
-
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
+import numpy as np
+import pytest
 
 pytest.importorskip("mujoco")
 pytest.importorskip("dm_robotics.panda")
 
+from aicon_lite.drawer.draw import draw  # noqa: E402
 from aicon_lite.drawer.env import DrawerEnv  # noqa: E402
 from aicon_lite.drawer.observation import Info, Observation  # noqa: E402
 from aicon_lite.drawer.perception import angle_between, detect_handle  # noqa: E402
-from aicon_lite.drawer.scenario import (DATA_DIR, Disturbance, Scenario, load_scenario,  # noqa: E402
-                                        sample_world)
+from aicon_lite.drawer.scenario import DATA_DIR, Disturbance, Scenario, load_scenario  # noqa: E402
 from aicon_lite.drawer.scene import HANDLE_HALF_LENGTH, HANDLE_RADIUS  # noqa: E402
 from aicon_lite.drawer.scripted import OpenerState, opener_policy, run_scripted  # noqa: E402
 
@@ -41,7 +37,9 @@ def env():
 # ------------------------------------------------------------------ scenarios
 def test_example_scenarios_load_and_round_trip(tmp_path):
     names = sorted(p.stem for p in DATA_DIR.glob("*.json"))
-    assert {"default", "uncertain", "light", "heavy", "randomized"} <= set(names)
+    assert {"default", "nominal", "uncertain", "light", "heavy", "start-left", "start-right", "start-up",
+            "task-open10", "task-open30", "task-close", "workspace", "workspace-uncertain",
+            "workspace-disturbed"} <= set(names)
     for n in names:
         sc = load_scenario(n)
         p = tmp_path / f"{n}.json"
@@ -65,6 +63,17 @@ def test_example_scenarios_load_and_round_trip(tmp_path):
     ({"camera_width": 12.5}, "camera_width"),
     ({"drawer_q0": 0.32}, "drawer_q0"),
     ({"drawer_q0": -0.01}, "drawer_q0"),
+    ({"handle_height": "high"}, "handle_height"),
+    ({"target": 0.34}, "target"),
+    ({"perception": "depth"}, "perception"),
+    ({"randomize": {"cabinet_xy": [0.1, 0.1]}}, "randomize.cabinet_xy"),
+    ({"randomize": {"handle_height": [0.8, 0.7]}}, "randomize.handle_height"),
+    ({"randomize": {"handle_height": [0.5, 0.8]}}, "randomize.handle_height"),
+    ({"randomize": {"drawer_damping": [5.0]}}, "randomize.drawer_damping"),
+    ({"randomize": {"prior_offset": "random"}}, "randomize.prior_offset"),
+    ({"randomize": {"light": {"share": 1.5}}}, "randomize.light.share"),
+    ({"randomize": {"heavy": {"push": [1, 2]}}}, "randomize.heavy.push"),
+    ({"randomize": {"cabinet_y": [-0.6, 0.6]}}, "cabinet_pos"),
 ])
 def test_bad_scenarios_name_the_field(change, field):
     d = Scenario().to_dict()
@@ -81,12 +90,47 @@ def test_nan_in_json_text_is_rejected():
 
 
 def test_sampling_is_seeded_and_varies():
-    sc = load_scenario("randomized")
-    assert sample_world(sc, 3) == sample_world(sc, 3)
-    worlds = {sample_world(sc, s) for s in range(10)}
+    sc = load_scenario("nominal")
+    assert draw(sc, 3) == draw(sc, 3)
+    worlds = {draw(sc, s) for s in range(10)}
     assert len(worlds) == 10
     for w in worlds:
-        assert abs(np.linalg.norm(w.drawer_axis) - 1) < 1e-9
+        assert w.concrete and abs(np.linalg.norm(w.drawer_axis) - 1) < 1e-9
+
+
+def test_handle_height_moves_the_drawer_without_a_new_model(env):
+    model = env.model
+    for h in (0.65, 0.86, 0.70):
+        obs, info = env.reset(0, Scenario(handle_height=h))
+        assert env.model is model                     # same compiled model, drawer moved
+        assert abs(info.handle_pos[2] - h) < 1e-9
+        for _ in range(3):
+            obs, info = env.step(np.zeros(6), 0.0)
+        assert abs(info.handle_pos[2] - h) < 1e-6 and abs(info.drawer_q) < 1e-4
+
+
+def test_bearing_perception_reports_no_bar_end(env):
+    """The paper's sensing: the centroid's bearing and the border flag, never the visible end."""
+    _, info = env.reset(0)
+    hp, bar = info.handle_pos, np.cross(info.drawer_axis, [0.0, 0.0, 1.0])
+    rng = np.random.default_rng(4)
+    ends = 0
+    for _ in range(40):
+        pos = hp + info.drawer_axis * rng.uniform(0.06, 0.2) + bar * rng.choice([-1, 1]) * rng.uniform(0.03, 0.08)
+        img, _, _ = env.render_probe(pos, _look(pos, hp + rng.normal(0, 0.02, 3), 0.0))
+        seg, bea = detect_handle(img, env.camera), detect_handle(img, env.camera, mode="bearing")
+        assert (seg.detected, seg.pixel, seg.ray, seg.area, seg.truncated) == \
+            (bea.detected, bea.pixel, bea.ray, bea.area, bea.truncated)
+        assert bea.end_ray is None and bea.end_side == 0
+        ends += seg.end_ray is not None
+    assert ends > 5                                   # the segment mode did see ends on these views
+    sc = Scenario(perception="bearing")
+    e = DrawerEnv(sc)
+    obs, _ = e.reset(0)
+    for _ in range(40):                               # approach until the bar is cut by the image side
+        obs, info = e.step([0.25, 0, -0.01, 0, 0, 0], 0.0)
+        assert obs.detection.end_ray is None
+    e.close()
 
 
 # ------------------------------------------------------------------ structure
@@ -362,11 +406,20 @@ def test_scripted_opener_default(env):
 
 
 def test_scripted_opener_randomized_seeds(env):
-    sc = load_scenario("randomized")
+    sc = load_scenario("nominal")
     results = [run_scripted(env, seed, sc) for seed in range(8)]
     failures = [(s, r.reason) for s, r in enumerate(results) if not r.success]
     assert not failures, failures
-    assert len({sample_world(sc, s).cabinet_pos for s in range(8)}) == 8
+    assert len({draw(sc, s).cabinet_pos for s in range(8)}) == 8
+
+
+@pytest.mark.parametrize("task", ["task-open30", "task-close"])
+def test_scripted_opener_reaches_other_targets(env, task):
+    sc = load_scenario(task)
+    for seed in range(2):
+        r = run_scripted(env, seed, sc)
+        assert r.success, r.reason
+        assert abs(r.drawer_q - sc.target) <= 0.02
 
 
 def test_heavy_disturbance_takes_the_drawer_away(env):
@@ -420,6 +473,6 @@ def test_cli_scripted_and_bench(capsys):
     assert {"scripted", "bench"} <= set(SUBCOMMANDS)
     assert main(["scripted", "--scenario", "default", "--seed", "0"]) == 0
     assert "success" in capsys.readouterr().out
-    assert main(["bench", "--steps", "10", "--json"]) == 0
+    assert main(["bench", "--steps", "10", "--ticks", "20", "--json"]) == 0
     r = json.loads(capsys.readouterr().out)
     assert r["real_time_factor_with_camera"] > 0 and r["physics_steps_per_s"] > 0

@@ -15,16 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .problems import load_problems
-
-
-def read_problems(path: Path) -> list[dict]:
-    """Read and validate a problem file (:func:`problems.load_problems`); errors name the problem."""
-    try:
-        probs = load_problems(path)
-    except OSError as e:
-        raise ValueError(f"{path}: cannot read: {e.strerror}") from None
-    return [{"id": p.id, "initial": p.initial, "goal": p.goal} for p in probs]
+from .problems import read_problems
 
 
 def cmd_solve(args) -> int:

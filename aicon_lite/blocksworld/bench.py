@@ -12,6 +12,7 @@ import time
 import numpy as np
 
 from .. import DATA_DIR
+from .problems import read_problems
 
 
 def _time_solve(n: int, seed: int = 0):
@@ -31,7 +32,6 @@ def _time_solve(n: int, seed: int = 0):
 
 def bench(sizes=(10, 30, 100, 1000)) -> list[dict]:
     from .baselines import us_plan
-    from .__main__ import read_problems
     from .solver import solve_batch
 
     rows = []

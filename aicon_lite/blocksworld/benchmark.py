@@ -15,11 +15,10 @@ from pathlib import Path
 import numpy as np
 
 from .. import DATA_DIR, fast_mode
+from .problems import read_problems
 
 
 def load_set(name: str = "paper_set") -> list[dict]:
-    from .__main__ import read_problems
-
     return read_problems(DATA_DIR / "blocksworld" / f"{name}.json")
 
 

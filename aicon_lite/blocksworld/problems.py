@@ -111,6 +111,16 @@ def load_problems(path) -> list[Problem]:
         return loads_problems(f.read(), str(path))
 
 
+def read_problems(path) -> list[dict]:
+    """Read and validate a problem file (:func:`load_problems`) as plain dicts (``id``, ``initial``,
+    ``goal``); an unreadable file is a ``ValueError`` naming it, like every other problem."""
+    try:
+        probs = load_problems(path)
+    except OSError as e:
+        raise ValueError(f"{path}: cannot read: {e.strerror}") from None
+    return [{"id": p.id, "initial": p.initial, "goal": p.goal} for p in probs]
+
+
 def dumps_problems(problems) -> str:
     """JSON text with one problem per line (diff-friendly, compact)."""
     lines = [json.dumps(p.to_json() if isinstance(p, Problem) else p, separators=(", ", ": "))

@@ -1,27 +1,33 @@
-"""Speed of the drawer world (issue 4 targets: control step with camera <= 10 ms, >= 5x real time).
+"""Speed of the drawer world and of the AICON tick (targets: a control step with camera <= 10 ms,
+>= 5x real time).
 
-Three numbers, each measured over a warm run:
+World (:func:`bench`), each measured over a warm run:
 
 * raw physics: ``mj_step`` calls per second (dt = 2 ms);
 * control steps per second *with* the in-hand camera rendered and the handle
   detector run (one ``DrawerEnv.step``), and without rendering;
 * the real-time factor: simulated seconds per wall-clock second, with sensing.
 
+AICON (:func:`bench_aicon`): ms per network tick (estimation + all path gradients +
+selection, one compiled call) on recorded observations, ms per controller step, and the
+closed loop's real-time factor.
+
 Speed is reported here, never asserted in tests.
 """
 from __future__ import annotations
 
 import os
+import time
 
-os.environ.setdefault("MUJOCO_GL", "egl")  # must precede `import mujoco`
+import jax
+import mujoco
+import numpy as np
 
-import time  # noqa: E402
-
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .env import DrawerEnv  # noqa: E402
-from .scenario import Scenario  # noqa: E402
+from . import network as N
+from .conditions import condition_scenario
+from .controller import AiconController, prior_belief
+from .env import DrawerEnv
+from .scenario import Scenario
 
 
 def _twist(k: int) -> np.ndarray:
@@ -81,3 +87,40 @@ def format_bench(r: dict) -> str:
     ok = r["ms_per_control_step_with_camera"] <= 10 and r["real_time_factor_with_camera"] >= 5
     lines.append(f"  targets (<= 10 ms/step with camera, >= 5x real time): {'met' if ok else 'NOT met'}")
     return "\n".join(lines)
+
+
+def bench_aicon(ticks: int = 200, seed: int = 0) -> dict:
+    """ms per AICON tick (estimation tick + all path gradients + selection), without and with the world."""
+    sc = condition_scenario("nominal")
+    env = DrawerEnv(sc, seed=seed)
+    obs, info = env.reset(seed, sc)
+    ctrl = AiconController()
+    ctrl.reset(obs, prior_belief(env.scenario, info))
+    ctrl.step(obs)  # compile (or load from the persistent cache)
+    obs_list = []
+    t_world = t_ctrl = 0.0
+    for _ in range(ticks):
+        t0 = time.perf_counter()
+        d = ctrl.step(obs)
+        t1 = time.perf_counter()
+        obs, info = env.step(d.a_ee, d.a_hand)
+        t2 = time.perf_counter()
+        t_ctrl += t1 - t0
+        t_world += t2 - t1
+        obs_list.append(obs)
+    # the network alone: estimation tick + decision (one compiled call) on the recorded observations,
+    # blocking on the result
+    # (5 repeats, the median: a shared 2-core machine makes single means jump by 20 %)
+    sensed = [N.sensed_from_obs(o, ctrl.R0, ctrl.calib, f_rest=ctrl.f_rest) for o in obs_list]
+    reps = []
+    for _ in range(5):
+        t0 = time.perf_counter()
+        for s in sensed:
+            _, _, out, _ = ctrl.fd.step(ctrl.state, ctrl.action, s, ctrl.zero, enabled=ctrl.enabled, key=ctrl.key)
+            jax.block_until_ready(out.selection.path)
+        reps.append(time.perf_counter() - t0)
+    env.close()
+    return {"paths": len(ctrl.c.paths), "ticks": ticks, "ms_network_tick": 1e3 * float(np.median(reps)) / ticks,
+            "ms_network_tick_min": 1e3 * min(reps) / ticks,
+            "ms_controller_step": 1e3 * t_ctrl / ticks, "ms_world_step_with_camera": 1e3 * t_world / ticks,
+            "real_time_factor": env.dt * ticks / (t_ctrl + t_world)}

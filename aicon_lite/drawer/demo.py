@@ -10,11 +10,8 @@ and prints the path timeline (which steepest path won, from when to when) and su
 """
 from __future__ import annotations
 
-import os
 import time
 from pathlib import Path
-
-os.environ.setdefault("MUJOCO_GL", "egl")
 
 
 def timeline(log, min_ticks: int = 3) -> list[tuple[float, float, str]]:

@@ -18,24 +18,26 @@ physics substeps of 2 ms):
    handle detector runs on that image.
 
 It returns ``(Observation, Info)``: what the robot senses, and ground truth.
+
+``reset(seed, scenario)`` draws the episode's concrete scenario from ``scenario``
+(:func:`~aicon_lite.drawer.draw.draw`; ``env.scenario`` is that draw) and moves the
+drawer to its handle height without compiling another model.
 """
 from __future__ import annotations
 
-import os
+import math
 
-os.environ.setdefault("MUJOCO_GL", "egl")  # must precede `import mujoco`
+import mujoco
+import numpy as np
 
-import math  # noqa: E402
-
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
-
-from . import disturbance as dist  # noqa: E402
-from .kinematics import clip_twist, dls_velocity, limit_step, mat_to_quat, pose_error, rot_exp  # noqa: E402
-from .observation import Contact, Info, Observation, frozen_array  # noqa: E402
-from .perception import MJ_TO_CV, NOT_DETECTED, CameraModel, detect_handle  # noqa: E402
-from .scenario import Scenario, WorldParams, sample_world  # noqa: E402
-from .scene import ARM_KP, ARM_KV, MAX_OPENING, TIMESTEP, build_model, cabinet_quat  # noqa: E402
+from . import disturbance as dist
+from .draw import draw
+from .kinematics import clip_twist, dls_velocity, limit_step, mat_to_quat, pose_error, rot_exp
+from .observation import Contact, Info, Observation, frozen_array
+from .perception import MJ_TO_CV, NOT_DETECTED, CameraModel, detect_handle
+from .render import CameraRenderer, OverviewRenderer
+from .scenario import Scenario
+from .scene import ARM_KP, ARM_KV, MAX_OPENING, TIMESTEP, build_model, cabinet_quat, set_handle_height
 
 V_MAX, W_MAX = 0.5, 1.5          # twist caps (m/s, rad/s)
 IK_DAMPING = 0.01
@@ -74,8 +76,7 @@ class DrawerEnv:
 
     # ------------------------------------------------------------------ build
     def _build(self, sc: Scenario) -> None:
-        key = (sc.handle_height, sc.drawer_travel, sc.camera_fovy_deg, sc.camera_width,
-               sc.camera_height)
+        key = (sc.drawer_travel, sc.camera_fovy_deg, sc.camera_width, sc.camera_height)
         if key == self._key:
             return
         self.close()
@@ -94,8 +95,6 @@ class DrawerEnv:
         mujoco.mj_forward(m, self.data)
         self.camera = self._camera_model(sc)
         if self.render_images:
-            from .render import CameraRenderer
-
             self._renderer = CameraRenderer(m, ids.hand_cam, sc.camera_width, sc.camera_height)
         self._key = key
 
@@ -113,15 +112,18 @@ class DrawerEnv:
 
     # ------------------------------------------------------------------ reset
     def reset(self, seed: int = 0, scenario: Scenario | None = None) -> tuple[Observation, Info]:
-        """Start an episode; the random parts of ``scenario`` are drawn from ``seed``."""
-        sc = scenario if scenario is not None else self.scenario
-        self.scenario = sc
+        """Start an episode on the scenario that ``seed`` draws from ``scenario`` (default: the
+        last one given); ``self.scenario`` is that concrete draw, ``self.drawn_from`` its source."""
+        src = scenario if scenario is not None else self.drawn_from
+        sc = draw(src, seed)
+        self.drawn_from, self.scenario = src, sc
         self._build(sc)
         self.seed = int(seed)
-        self.world: WorldParams = sample_world(sc, self.seed)
+        self._axis = np.asarray(sc.drawer_axis, float) / np.linalg.norm(sc.drawer_axis)
         self._rng = np.random.default_rng([self.seed, 0x5E45])
         m, d, ids = self.model, self.data, self.ids
-        m.jnt_axis[ids.drawer_jnt] = self.world.drawer_axis
+        set_handle_height(m, sc.handle_height)
+        m.jnt_axis[ids.drawer_jnt] = self._axis
         m.dof_damping[ids.drawer_dof] = sc.drawer_damping
         m.dof_frictionloss[ids.drawer_dof] = sc.drawer_friction
         mujoco.mj_resetData(m, d)
@@ -144,8 +146,8 @@ class DrawerEnv:
         return self._observe(ft), self._info()
 
     def _set_cabinet(self, t: float) -> None:
-        x, y, yaw = dist.cabinet_pose_at(t, self.world.cabinet_pos, self.world.cabinet_yaw,
-                                         self.scenario.disturbances)
+        sc = self.scenario
+        x, y, yaw = dist.cabinet_pose_at(t, sc.cabinet_pos, math.radians(sc.cabinet_yaw_deg), sc.disturbances)
         self.data.mocap_pos[self.ids.cabinet_mocap] = (x, y, 0.0)
         self.data.mocap_quat[self.ids.cabinet_mocap] = cabinet_quat(yaw)
         self._cab_yaw = yaw
@@ -247,7 +249,7 @@ class DrawerEnv:
                 img = np.clip(img + rng.normal(0, nz.image_std, img.shape), 0, 255).astype(np.uint8)
             image = frozen_array(img, np.uint8)
             self._last_image = image
-            det = detect_handle(image, self.camera, pixel_noise_std=nz.pixel_std, rng=rng)
+            det = detect_handle(image, self.camera, pixel_noise_std=nz.pixel_std, rng=rng, mode=sc.perception)
         opening = float(d.qpos[ids.finger_qpos[0]] + d.qpos[ids.finger_qpos[1]])
         return Observation(
             t=self.t, ee_pos=frozen_array(d.site_xpos[ids.tcp_site]),
@@ -302,8 +304,6 @@ class DrawerEnv:
     def render_overview(self, width: int = 640, height: int = 480, *,
                         quality: bool = False) -> np.ndarray:
         """Frame from the fixed overview camera (robot visible; ``quality``: shadows, MSAA)."""
-        from .render import OverviewRenderer
-
         key = (width, height, quality)
         if self._overview is None or self._overview_key != key:
             if self._overview is not None:
@@ -318,8 +318,6 @@ class DrawerEnv:
         ``cam_rot`` has the OpenCV camera axes as columns (world frame).  Returns
         (image, true handle pixel or None, handle truly visible).
         """
-        from .render import CameraRenderer
-
         if self._probe is None:
             sc = self.scenario
             self._probe = CameraRenderer(self.model, self.ids.probe_cam, sc.camera_width,

@@ -1,14 +1,24 @@
 """Camera model and handle detector (paper §V-A: handle bearings from the in-hand camera).
 
-The estimator of issue 5 needs, from each image, a *bearing*: the unit ray in
+An estimator of the handle needs, from each image, a *bearing*: the unit ray in
 the camera frame towards the handle, plus whether the handle was seen at all.
 A single camera gives no depth; depth comes from moving (triangulation).
 
-Detection follows the authors' real-robot code (project design notes, shared/DESIGN.md §3): threshold the
-saturated orange of the handle, take the mask's centroid, back-project it
-through the pinhole intrinsics.  When fewer than ``min_area`` pixels match,
-the result says ``detected=False`` and carries *no* pixel or ray (``None``),
-so nothing stale or invented can be used by mistake.
+Detection follows the authors' real-robot approach: threshold the saturated
+orange of the handle, take the mask's centroid, back-project it through the
+pinhole intrinsics.  When fewer than ``min_area`` pixels match, the result says
+``detected=False`` and carries *no* pixel or ray (``None``), so nothing stale or
+invented can be used by mistake.
+
+Two modes (the scenario's ``perception`` field):
+
+* ``"bearing"`` -- what the paper's robot gets from a 2-D detection: the centroid's
+  bearing and whether the mask touches the image border (``truncated``), nothing more;
+* ``"segment"`` (the default) -- also the bar's visible end when the bar is cut by one
+  side of the image (close range): the bearing of its extreme pixel and on which side it
+  lies (:class:`Detection`'s ``end_ray`` / ``end_side``). From close up a bar cut by the
+  image side says more than its biased centroid: its visible end is a point of the
+  known object.
 
 Camera frame convention (OpenCV): x right, y down, z forward along the optical
 axis; pixel (u, v) = (column, row) with (0, 0) the top-left corner of the
@@ -131,12 +141,17 @@ def handle_mask(image: np.ndarray) -> np.ndarray:
 
 
 def detect_handle(image: np.ndarray, camera: CameraModel, *, min_area: int = 3,
-                  pixel_noise_std: float = 0.0, rng: np.random.Generator | None = None) -> Detection:
-    """Segment the handle, return centroid pixel, unit bearing ray, area.
+                  pixel_noise_std: float = 0.0, rng: np.random.Generator | None = None,
+                  mode: str = "segment") -> Detection:
+    """Segment the handle, return centroid pixel, unit bearing ray, area (and, in mode
+    ``"segment"``, the visible end of a bar cut by one side of the image; in mode
+    ``"bearing"`` never an end).
 
     ``pixel_noise_std`` (px) adds Gaussian noise to the centroid and the visible end (the
     scenario's ``noise.pixel_std``); it needs ``rng`` for reproducibility.
     """
+    if mode not in ("segment", "bearing"):
+        raise ValueError(f"mode: must be 'segment' or 'bearing' (got {mode!r})")
     mask = handle_mask(image)
     area = int(mask.sum())
     if area < min_area:
@@ -156,7 +171,7 @@ def detect_handle(image: np.ndarray, camera: CameraModel, *, min_area: int = 3,
     truncated = bool(top or bottom or left or right)
     ray = camera.pixel_to_ray(u, v)
     end_ray, side = None, 0
-    if left != right and not (top or bottom):
+    if mode == "segment" and left != right and not (top or bottom):
         # the silhouette's extreme lies in the outermost pixel column (a pixel is orange when
         # its centre is covered): expected at that column's outer edge; its row: the mean row there
         side = 1 if left else -1

@@ -1,8 +1,7 @@
 """Rendering: the cheap sensor camera, an overview camera for people, video and stills.
 
-Headless by default (``MUJOCO_GL=egl``; ``osmesa`` also works).  In software
-GL, shadows, reflections and multi-sampling cost ~100x the frame time
-(project design notes, shared/DESIGN.md §3), so the *sensor* renderer turns them off and hides the robot
+Headless by default (``MUJOCO_GL=egl``, set by the package; ``osmesa`` also works).  In
+software GL, shadows, reflections and multi-sampling cost ~100x the frame time, so the *sensor* renderer turns them off and hides the robot
 (geom group 2).  The *overview* renderer keeps shadows and 4x MSAA: it is
 for people, not for the estimator.
 
@@ -13,15 +12,12 @@ mp4 writer is unavailable or the path ends in ``.gif``.
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
-os.environ.setdefault("MUJOCO_GL", "egl")  # must precede `import mujoco`
+import mujoco
+import numpy as np
 
-from pathlib import Path  # noqa: E402
-
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .scene import GROUP_COLLISION, GROUP_ROBOT  # noqa: E402
+from .scene import GROUP_COLLISION, GROUP_ROBOT
 
 
 def _headless_fallback() -> None:

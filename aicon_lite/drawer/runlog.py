@@ -1,15 +1,16 @@
-"""Per-tick run log of a drawer episode (issue 5, item 3), as JSON.
+"""Per-tick run log of a drawer episode, as JSON.
 
 Every tick: time, the chosen path (node names), every path's norm, EE pose, ``p_visible``,
 ``p_grasped``, ``trace Sigma_drawer``, ``Sigma_kin`` (diagonal), the ``q`` estimate, the
 handle and axis estimates, the actions, and -- for evaluation only, never read by a
 controller -- ground truth (true ``q``, handle, axis, grasp, visibility, disturbance).
 
-Success (stated once, used everywhere): the true opening is within ``SUCCESS_TOL`` of
-``TARGET`` at the end of the episode. The episode ends at the scenario's time limit or
-earlier once the true opening has stayed within the tolerance for ``SETTLE`` seconds
-(evaluation-side early stop; the controller is not told), or when the controller stops
-(NaN / diverging estimator), always with a stated reason.
+Success (stated once, used everywhere): the true opening is within ``SUCCESS_TOL`` of the
+scenario's ``target`` (``TARGET`` unless it says otherwise) at the end of the episode. The
+episode ends at the scenario's time limit or earlier once the true opening has stayed
+within the tolerance for ``SETTLE`` seconds (evaluation-side early stop; the controller is
+not told), or when the controller stops (NaN / diverging estimator), always with a stated
+reason (``RunLog.stop``: :class:`aicon_lite.drawer.episode.Stop`'s value, and ``reason``).
 """
 from __future__ import annotations
 
@@ -137,6 +138,7 @@ class RunLog:
     reason: str = ""
     t_end: float = 0.0
     final_q: float = 0.0
+    stop: str = ""              #: why the episode ended (an :class:`aicon_lite.drawer.episode.Stop` value)
     path_labels: list = field(default_factory=list)
     ticks: list = field(default_factory=list)  #: one dict per tick
     meta: dict = field(default_factory=dict)

@@ -35,9 +35,6 @@ from __future__ import annotations
 
 import functools
 import math
-import os
-
-os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering; must precede `import mujoco`
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -83,11 +80,24 @@ def panda_asset_dir() -> Path:
     return d
 
 
+#: Height (m) below the drawer's centre down to which the carcass panels reach: they pass
+#: through the floor for every handle height, so the handle height is a body position.
+CARCASS_DEPTH = 1.2
+#: Handle height (m) the model is compiled with; :func:`set_handle_height` moves the drawer.
+NOMINAL_HANDLE_HEIGHT = 0.7
+
+
 def _world_xml(handle_height: float, travel: float, fovy: float, w: int, h: int) -> str:
-    """Floor, lights, overview camera, probe camera and the cabinet (cabinet frame)."""
-    top = handle_height + DRAWER_HALF_HEIGHT + 0.06
-    zc = handle_height                     # drawer centre height
+    """Floor, lights, overview camera, probe camera and the cabinet (cabinet frame).
+
+    The carcass and the drawer hang from one body, ``cabinet_front``, at the handle's
+    height; its panels run from the top down through the floor (which hides what is
+    below it and does not collide with the cabinet), so that another handle height is
+    only another position of that body (:func:`set_handle_height`), not another model.
+    """
     hw, d, dh, dd = CAB_HALF_WIDTH, CAB_DEPTH, DRAWER_HALF_HEIGHT, DRAWER_DEPTH
+    top = dh + 0.06                        # carcass top above the drawer centre
+    low = -CARCASS_DEPTH                   # panels' lower end, below the floor
     t = 0.01                               # panel half thickness
     cab = 'class="cab"'
     return f"""
@@ -122,15 +132,16 @@ def _world_xml(handle_height: float, travel: float, fovy: float, w: int, h: int)
       <camera name="probe_cam" fovy="{fovy}" resolution="{w} {h}" xyaxes="1 0 0 0 1 0"/>
     </body>
     <body name="cabinet" mocap="true" pos="0.8 0 0">
-      <geom {cab} name="cab_left" pos="{-d / 2} {hw - t} {top / 2}" size="{d / 2} {t} {top / 2}"/>
-      <geom {cab} name="cab_right" pos="{-d / 2} {-hw + t} {top / 2}" size="{d / 2} {t} {top / 2}"/>
-      <geom {cab} name="cab_back" pos="{-d + t} 0 {top / 2}" size="{t} {hw} {top / 2}"/>
+      <body name="cabinet_front" pos="0 0 {handle_height}">
+      <geom {cab} name="cab_left" pos="{-d / 2} {hw - t} {(top + low) / 2}" size="{d / 2} {t} {(top - low) / 2}"/>
+      <geom {cab} name="cab_right" pos="{-d / 2} {-hw + t} {(top + low) / 2}" size="{d / 2} {t} {(top - low) / 2}"/>
+      <geom {cab} name="cab_back" pos="{-d + t} 0 {(top + low) / 2}" size="{t} {hw} {(top - low) / 2}"/>
       <geom {cab} name="cab_top" pos="{-d / 2} 0 {top - t}" size="{d / 2} {hw} {t}"/>
-      <geom {cab} name="cab_lower_front" pos="{-t} 0 {(zc - dh - 0.005) / 2}"
-            size="{t} {hw} {(zc - dh - 0.005) / 2}"/>
-      <geom {cab} name="cab_upper_front" pos="{-t} 0 {(top + zc + dh + 0.005) / 2}"
-            size="{t} {hw} {(top - zc - dh - 0.005) / 2}"/>
-      <body name="drawer" pos="0 0 {zc}">
+      <geom {cab} name="cab_lower_front" pos="{-t} 0 {(low - dh - 0.005) / 2}"
+            size="{t} {hw} {(-dh - 0.005 - low) / 2}"/>
+      <geom {cab} name="cab_upper_front" pos="{-t} 0 {(top + dh + 0.005) / 2}"
+            size="{t} {hw} {(top - dh - 0.005) / 2}"/>
+      <body name="drawer" pos="0 0 0">
         <inertial pos="{-dd / 2} 0 0" mass="{DRAWER_MASS}" diaginertia="0.03 0.04 0.05"/>
         <joint name="drawer_slide" type="slide" axis="1 0 0" range="0 {travel}" limited="true"
                damping="10" frictionloss="1" armature="0.05"/>
@@ -149,10 +160,17 @@ def _world_xml(handle_height: float, travel: float, fovy: float, w: int, h: int)
               condim="4" friction="1.5 0.02 0.002"/>
         <site name="handle_site" pos="{HANDLE_STANDOFF} 0 0" size="0.005" group="5"/>
       </body>
+      </body>
     </body>
   </worldbody>
 </mujoco>
 """
+
+
+def set_handle_height(model: mujoco.MjModel, handle_height: float) -> None:
+    """Move the drawer and carcass so that the handle's centre is ``handle_height`` (m) above the floor."""
+    body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "cabinet_front")
+    model.body_pos[body, 2] = handle_height
 
 
 @dataclass(frozen=True)
@@ -253,13 +271,15 @@ def _compiled(handle_height: float, travel: float, fovy: float, width: int, heig
 def build_model(scenario: Scenario) -> tuple[mujoco.MjModel, SceneIds]:
     """Compile (cached per geometry) and return a *fresh copy* of the model + ids.
 
-    The copy matters: ``reset`` writes scenario-specific values (drawer axis,
-    damping, friction) into the model, which must not leak into other envs.
+    The copy matters: ``reset`` writes scenario-specific values (handle height, drawer
+    axis, damping, friction) into the model, which must not leak into other envs.
     """
-    model, ids = _compiled(round(scenario.handle_height, 6), round(scenario.drawer_travel, 6),
+    model, ids = _compiled(NOMINAL_HANDLE_HEIGHT, round(scenario.drawer_travel, 6),
                            round(scenario.camera_fovy_deg, 6), scenario.camera_width,
                            scenario.camera_height)
-    return _copy_model(model), ids
+    model = _copy_model(model)
+    set_handle_height(model, scenario.handle_height)
+    return model, ids
 
 
 def _copy_model(model: mujoco.MjModel) -> mujoco.MjModel:

@@ -1,10 +1,13 @@
 """A scripted drawer opener that cheats with ground truth (a test of the world).
 
-Approach -> grasp -> pull 20 cm, using the *true* handle pose and drawer axis
+Approach -> grasp -> move the drawer to the scenario's ``target`` opening (pull it
+open, or push an open drawer shut), using the *true* handle pose and drawer axis
 from ``Info``.  It is not the paper's method (§V uses no ground truth and no
 phases); it checks that the world is solvable -- reachable, graspable, and
-that the grasp holds against damping and friction -- and it is a reference for
-later baselines.  Every phase has a time budget; failures carry a reason.
+that the grasp holds against damping and friction -- and it defines the
+feasible workspace (:mod:`.workspace`): where it succeeds.  Every phase has a
+time budget; failures carry a reason.  Success is the evaluation's rule: the
+true opening within :data:`~aicon_lite.drawer.runlog.SUCCESS_TOL` of the target.
 
 The policy is a pure function ``opener_policy(state, obs, info) -> (a_ee,
 a_hand, state)``; ``run_scripted`` is the bounded loop around it.
@@ -17,11 +20,13 @@ import numpy as np
 
 from .kinematics import clip_twist, rot_log
 from .observation import Info, Observation
+from .runlog import SUCCESS_TOL
 
 PREGRASP_DIST = 0.10     # m in front of the handle, along the axis
 GRASP_OFFSET = 0.013     # m: TCP this far past the bar centre (into the drawer) so the pads centre on it
-TARGET_Q = 0.21          # m: pull a little past 20 cm
 PULL_SPEED = 0.10        # m/s
+PULL_GAIN = 2.0          # 1/s: the pull slows down over the last 5 cm
+AT_TARGET = 0.004        # m: close enough to the target to stop and hold
 MAX_REGRASPS = 2
 BUDGET = {"pregrasp": 8.0, "approach": 5.0, "grasp": 2.0, "pull": 8.0, "hold": 0.4}
 
@@ -42,6 +47,7 @@ def servo_twist(p, R, p_t, R_t, v_max: float, k_p: float = 3.0, k_r: float = 3.0
 
 @dataclass(frozen=True)
 class OpenerState:
+    target: float = 0.20          #: m, the opening to reach
     phase: str = "pregrasp"
     t_phase: float = 0.0          #: time the phase started
     reason: str = ""              #: set when phase == 'failed'
@@ -98,10 +104,15 @@ def opener_policy(s: OpenerState, obs: Observation, info: Info):
             s = _next(s, "pull", t)
         return a, -3.0, s
     if s.phase == "pull":
-        if info.drawer_q >= TARGET_Q:
+        err = s.target - info.drawer_q
+        if abs(err) <= AT_TARGET:
             return zero, -3.0, _next(s, "hold", t)
-        # follow the true axis; pull the TCP back onto the line through the handle
-        a = PULL_SPEED * np.concatenate([axis, np.zeros(3)]) + servo_twist(p, R, grasp_p, R_t, 0.05)
+        # follow the true axis (out or in); pull the TCP back onto the line through the handle
+        # (across the axis only: along it, the hand follows the pull, not the handle)
+        speed = float(np.clip(PULL_GAIN * err, -PULL_SPEED, PULL_SPEED))
+        back = servo_twist(p, R, grasp_p, R_t, 0.05)
+        back[:3] -= (back[:3] @ axis) * axis
+        a = speed * np.concatenate([axis, np.zeros(3)]) + back
         since = s.ungrasped_since
         if not info.grasped:
             since = t if since is None else since
@@ -122,9 +133,10 @@ def opener_policy(s: OpenerState, obs: Observation, info: Info):
 
 def run_scripted(env, seed: int = 0, scenario=None, *, video: str | None = None,
                  max_time: float = 25.0, frame_every: int = 1) -> ScriptedResult:
-    """Reset ``env`` and run the opener until done, failed, or ``max_time`` (s)."""
+    """Reset ``env`` (on the scenario ``seed`` draws from ``scenario``) and run the opener until
+    done, failed, or ``max_time`` (s)."""
     obs, info = env.reset(seed, scenario)
-    s = OpenerState(t_phase=obs.t)
+    s = OpenerState(target=env.scenario.target, t_phase=obs.t)
     phases = [(s.phase, obs.t)]
     writer = None
     if video:
@@ -149,8 +161,8 @@ def run_scripted(env, seed: int = 0, scenario=None, *, video: str | None = None,
             writer.close()
     q = info.drawer_q
     if s.phase == "done":
-        ok = q >= 0.20
-        reason = "" if ok else f"finished but q={q:.3f} m < 0.20 m"
+        ok = abs(q - s.target) <= SUCCESS_TOL
+        reason = "" if ok else f"finished but q={q:.3f} m is not within {SUCCESS_TOL} m of {s.target} m"
     elif s.phase == "failed":
         ok, reason = False, s.reason
     else:
