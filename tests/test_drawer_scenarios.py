@@ -89,13 +89,14 @@ def test_noise_scale_multiplies_every_noise_level():
 
 
 @pytest.mark.parametrize("change, field, bound", [
-    (dict(handle_height=0.58), "handle_height", "0.62"),
+    (dict(handle_height=0.60), "handle_height", "0.66"),
     (dict(randomize=Randomization(handle_height=(0.66, 0.95))), "randomize.handle_height", "0.9"),
-    (dict(cabinet_pos=(0.52, 0.0)), "cabinet_pos", "0.5"),
+    (dict(cabinet_pos=(0.48, 0.0)), "cabinet_pos", "0.45"),
     (dict(cabinet_pos=(0.75, 0.35)), "cabinet_pos", "20"),
-    (dict(cabinet_yaw_deg=40.0), "cabinet_yaw_deg", "30"),
-    (dict(randomize=Randomization(drawer_damping=(1.0, 500.0))), "randomize.drawer_damping", "100"),
-    (dict(cabinet_pos=(0.62, 0.0), target=0.30), "cabinet_pos", "0.28"),
+    (dict(cabinet_yaw_deg=30.0), "cabinet_yaw_deg", "25"),
+    (dict(cabinet_pos=(0.75, 0.2), cabinet_yaw_deg=-22.0), "cabinet_yaw_deg", "35"),
+    (dict(randomize=Randomization(drawer_damping=(1.0, 500.0))), "randomize.drawer_damping", "200"),
+    (dict(cabinet_pos=(0.55, 0.0), target=0.30), "cabinet_pos", "0.25"),
 ])
 def test_validation_rejects_what_the_scripted_opener_cannot_do(change, field, bound):
     with pytest.raises(ValueError) as e:
@@ -115,27 +116,42 @@ def test_every_shipped_file_is_a_named_condition_or_scenario():
 
 
 # ------------------------------------------------------------------ the scripted opener over the distributions
-#: draws of the scripted opener per workspace distribution, and per paper condition
-WORKSPACE_DRAWS, CONDITION_DRAWS = 100, 12
+#: draws of the scripted opener per workspace distribution, and per paper condition (the larger
+#: sweep: ``python -m aicon_lite.drawer workspace --check ... --draws 300``)
+WORKSPACE_DRAWS, CONDITION_DRAWS = 100, 4
+#: the workspace distributions that differ in their worlds (see the test below)
+WORLDS = ("workspace", "workspace-disturbed")
+
+
+def test_uncertain_workspace_has_the_same_worlds_as_the_workspace():
+    """``workspace-uncertain`` changes only what the robot is told and senses (prior, noise), never the
+    world: seed for seed it draws the worlds of ``workspace``, so the ground-truth opener (which reads
+    no observation) has the same outcomes there."""
+    world = ("cabinet_pos", "cabinet_yaw_deg", "drawer_axis", "handle_height", "drawer_damping",
+             "drawer_friction", "drawer_q0", "target", "robot_q0", "disturbances")
+    a, b = load_scenario("workspace"), load_scenario("workspace-uncertain")
+    for s in range(50):
+        da, db = draw(a, s), draw(b, s)
+        assert all(getattr(da, f) == getattr(db, f) for f in world)
+        assert db.prior != da.prior and db.noise != da.noise
 
 
 @pytest.fixture(scope="module")
 def opener_outcomes():
     """The scripted opener over the workspace distributions and the paper's conditions (one pool)."""
-    ws_res = check_distributions(WORKSPACE_CONDITIONS, WORKSPACE_DRAWS, seed=1000, workers=2)
     conds = [condition_scenario(c) for c in CONDITIONS + ABLATION_CONDITIONS]
-    return ws_res, check_distributions(conds, CONDITION_DRAWS, seed=2000, workers=2)
+    return (check_distributions(WORLDS, WORKSPACE_DRAWS, seed=1000, workers=2),
+            check_distributions(conds, CONDITION_DRAWS, seed=2000, workers=2))
 
 
-@pytest.mark.parametrize("k", range(len(WORKSPACE_CONDITIONS)))
+@pytest.mark.parametrize("k", range(len(WORLDS)))
 def test_scripted_opener_succeeds_over_the_workspace(opener_outcomes, k):
     r = opener_outcomes[0][k]
-    assert r["scenario"] == WORKSPACE_CONDITIONS[k] and r["draws"] == WORKSPACE_DRAWS
+    assert r["scenario"] == WORLDS[k] and r["draws"] == WORKSPACE_DRAWS
     assert r["successes"] >= 0.99 * WORKSPACE_DRAWS, r["failures"]
 
 
 def test_scripted_opener_succeeds_in_the_paper_conditions(opener_outcomes):
     fails = [(r["scenario"], s, why) for r in opener_outcomes[1] for s, why in r["failures"]]
-    n = CONDITION_DRAWS * len(opener_outcomes[1])
     assert len(opener_outcomes[1]) == len(CONDITIONS + ABLATION_CONDITIONS)
-    assert len(fails) <= 0.01 * n, fails
+    assert not fails, fails

@@ -68,7 +68,7 @@ def test_example_scenarios_load_and_round_trip(tmp_path):
     ({"perception": "depth"}, "perception"),
     ({"randomize": {"cabinet_xy": [0.1, 0.1]}}, "randomize.cabinet_xy"),
     ({"randomize": {"handle_height": [0.8, 0.7]}}, "randomize.handle_height"),
-    ({"randomize": {"handle_height": [0.5, 0.8]}}, "randomize.handle_height"),
+    ({"randomize": {"handle_height": [0.6, 0.8]}}, "randomize.handle_height"),
     ({"randomize": {"drawer_damping": [5.0]}}, "randomize.drawer_damping"),
     ({"randomize": {"prior_offset": "random"}}, "randomize.prior_offset"),
     ({"randomize": {"light": {"share": 1.5}}}, "randomize.light.share"),
@@ -100,7 +100,7 @@ def test_sampling_is_seeded_and_varies():
 
 def test_handle_height_moves_the_drawer_without_a_new_model(env):
     model = env.model
-    for h in (0.65, 0.86, 0.70):
+    for h in (0.67, 0.86, 0.70):
         obs, info = env.reset(0, Scenario(handle_height=h))
         assert env.model is model                     # same compiled model, drawer moved
         assert abs(info.handle_pos[2] - h) < 1e-9
@@ -127,10 +127,13 @@ def test_bearing_perception_reports_no_bar_end(env):
     sc = Scenario(perception="bearing")
     e = DrawerEnv(sc)
     obs, _ = e.reset(0)
+    cut = False
     for _ in range(40):                               # approach until the bar is cut by the image side
         obs, info = e.step([0.25, 0, -0.01, 0, 0, 0], 0.0)
-        assert obs.detection.end_ray is None
+        assert obs.detection.end_ray is None and obs.detection.end_side == 0
+        cut |= bool(obs.detection.detected and obs.detection.truncated)
     e.close()
+    assert cut
 
 
 # ------------------------------------------------------------------ structure

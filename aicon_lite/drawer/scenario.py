@@ -337,8 +337,9 @@ class Scenario:
     # ------------------------------------------------------------------ checks
     def validate(self) -> None:
         """Raise ``ValueError`` naming the first bad field."""
-        if not isinstance(self.name, str) or not self.name:
-            raise ValueError("name: must be a non-empty string")
+        if not isinstance(self.name, str) or not re.fullmatch(r"[A-Za-z0-9._-]+", self.name):
+            raise ValueError(f"name: must be a non-empty string of letters, digits, '.', '_' and '-' "
+                             f"(it names result files; got {self.name!r})")
         if not isinstance(self.cabinet_pos, tuple) or len(self.cabinet_pos) != 2:
             raise ValueError("cabinet_pos: must have 2 entries (x, y)")
         _finite("cabinet_pos", self.cabinet_pos)

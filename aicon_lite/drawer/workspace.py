@@ -11,9 +11,10 @@ that reaches outside them, naming the field and the feasible range.
 What limits the workspace, as measured:
 
 * **low handles**: with the hand horizontal the Panda's wrist pitch (joint 6) reaches its
-  upper limit; below about 0.60 m the opener stops short of its pre-grasp pose at every
-  distance (other arm postures reach lower, but not from the start posture by Cartesian
-  motion);
+  upper limit; at 0.60 m and below the opener stops short of its pre-grasp pose (at 0.55 m
+  at every distance; other arm postures reach lower, but not from the start posture by
+  Cartesian motion), at 0.62-0.64 m it still fails where the drawer axis tilts down by
+  4-5 deg, from 0.66 m on it succeeds;
 * **far and high handles**: the arm's reach, measured from the shoulder (joint 2's axis,
   0.333 m above the base);
 * **near handles**: the pre-grasp pose 10 cm in front of the handle and the end of the
@@ -40,19 +41,22 @@ LIGHT_SHIFT_MAX, LIGHT_ROTATE_MAX_DEG = 0.15, 20.0
 SHOULDER_HEIGHT = 0.333
 
 #: Handle height (m) above the floor.
-HANDLE_HEIGHT = (0.62, 0.90)
-#: Horizontal distance (m) of the closed handle from the base.
-HANDLE_DISTANCE = (0.50, 0.84)
+HANDLE_HEIGHT = (0.66, 0.90)
+#: Horizontal distance (m) of the handle from the base: where it starts (at ``drawer_q0``) at
+#: least the first, closed at most the second.
+HANDLE_DISTANCE = (0.45, 0.80)
 #: Largest distance (m) from the shoulder to the closed handle.
-REACH = 0.90
-#: Smallest horizontal distance (m) of the handle at the task's largest opening.
-OPEN_DISTANCE = 0.28
+REACH = 0.88
+#: Smallest horizontal distance (m) of the handle at the task's target opening.
+OPEN_DISTANCE = 0.25
 #: Largest bearing (deg) of the handle seen from the base (0: straight ahead).
 BEARING_DEG = 20.0
 #: Largest angle (deg) between the drawer's front normal and the line to the robot.
-APPROACH_DEG = 30.0
+APPROACH_DEG = 35.0
+#: Largest cabinet yaw (deg) against the robot's x axis.
+YAW_DEG = 25.0
 #: Slide damping (N s/m) and dry friction (N) upper bounds.
-DAMPING_MAX, FRICTION_MAX = 100.0, 20.0
+DAMPING_MAX, FRICTION_MAX = 200.0, 20.0
 
 _CHECK = contextvars.ContextVar("aicon_lite_workspace_check", default=True)
 
@@ -146,10 +150,10 @@ def check(sc) -> None:
         or any(d.kind == "light" for d in sc.disturbances)
     where = "cabinet_pos" + (" (over randomize.cabinet_x / cabinet_y / cabinet_yaw_deg and the light "
                              "disturbances' pushes)" if moved else "")
-    opening = max(sc.target, sc.drawer_q0)
     for yw in _yaws(yaw):
         bx, by = handle_box(x, y, yw, 0.0)
-        near, far = _box_distance(bx, by)
+        far = _box_distance(bx, by)[1]
+        near = _box_distance(*handle_box(x, y, yw, sc.drawer_q0))[0]      # where the handle starts
         if near < HANDLE_DISTANCE[0] or far > HANDLE_DISTANCE[1]:
             got = f"{near:.3f} m" if abs(far - near) < 1e-9 else f"[{near:.3f}, {far:.3f}] m"
             raise ValueError(f"{where}: handle {got} from the robot base is outside the feasible workspace: "
@@ -162,15 +166,17 @@ def check(sc) -> None:
         if bearing > BEARING_DEG:
             raise ValueError(f"{where}: handle at a bearing of {bearing:.1f} deg from the robot's front is "
                              f"outside the feasible workspace: bearings [-{BEARING_DEG:g}, {BEARING_DEG:g}] deg")
+        if abs(yw) > YAW_DEG:
+            raise ValueError(f"{pre('cabinet_yaw_deg')}: a cabinet yaw of {yw:g} deg is outside the feasible "
+                             f"workspace [-{YAW_DEG:g}, {YAW_DEG:g}] deg")
         bears = [math.degrees(math.atan2(b, a)) for a in bx for b in by]
         approach = max(abs(yw - b) for b in bears)
         if approach > APPROACH_DEG:
             raise ValueError(f"{pre('cabinet_yaw_deg')}: the drawer faces {approach:.1f} deg away from the robot "
                              f"(yaw {yw:g} deg); the feasible workspace allows [-{APPROACH_DEG:g}, "
                              f"{APPROACH_DEG:g}] deg")
-        obx, oby = handle_box(x, y, yw, opening)
-        near_open = _box_distance(obx, oby)[0]
+        near_open = _box_distance(*handle_box(x, y, yw, sc.target))[0]
         if near_open < OPEN_DISTANCE:
-            raise ValueError(f"{where}: opened to {opening:g} m the handle comes {near_open:.3f} m close to the "
-                             f"robot base; the feasible workspace needs >= {OPEN_DISTANCE:g} m (move the cabinet "
-                             f"away or lower the target)")
+            raise ValueError(f"{where}: opened to the target {sc.target:g} m the handle comes {near_open:.3f} m "
+                             f"close to the robot base; the feasible workspace needs >= {OPEN_DISTANCE:g} m "
+                             f"(move the cabinet away or lower the target)")
