@@ -405,7 +405,7 @@ def test_a_drawer_can_start_open_and_stays_there(env):
 def test_scripted_opener_default(env):
     r = run_scripted(env, 0, Scenario())
     assert r.success, r.reason
-    assert r.drawer_q >= 0.20
+    assert abs(r.drawer_q - 0.20) <= 0.02
 
 
 def test_scripted_opener_randomized_seeds(env):

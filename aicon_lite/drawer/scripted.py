@@ -27,6 +27,10 @@ GRASP_OFFSET = 0.013     # m: TCP this far past the bar centre (into the drawer)
 PULL_SPEED = 0.10        # m/s
 PULL_GAIN = 2.0          # 1/s: the pull slows down over the last 5 cm
 AT_TARGET = 0.004        # m: close enough to the target to stop and hold
+#: m: off the approach line by more than this, the opener starts again from the pre-grasp pose (the
+#: handle moved). Below it the servo corrects: the open fingers clear the bar by 2.9 cm, and near
+#: the shoulder singularity the arm drifts up to 1.3 cm off the line while it reaches in.
+APPROACH_LATERAL = 0.02
 MAX_REGRASPS = 2
 BUDGET = {"pregrasp": 8.0, "approach": 5.0, "grasp": 2.0, "pull": 8.0, "hold": 0.4}
 
@@ -92,7 +96,7 @@ def opener_policy(s: OpenerState, obs: Observation, info: Info):
             s = _next(s, "approach", t)
         return a, 3.0, s
     if s.phase == "approach":
-        if _lateral(p, grasp_p, axis) > 0.012:          # the handle moved (light disturbance)
+        if _lateral(p, grasp_p, axis) > APPROACH_LATERAL:   # the handle moved (light disturbance)
             return zero, 3.0, _next(s, "pregrasp", t)
         a = servo_twist(p, R, grasp_p, R_t, 0.08)
         if np.linalg.norm(grasp_p - p) < 0.003:
