@@ -34,7 +34,9 @@ def _pick(u: float, r, value: float) -> float:
     """``u`` in [-1, 1] to a value of the range ``r`` (or ``value`` when there is no range)."""
     if r is None:
         return float(value)
-    mid, half = 0.5 * (r[0] + r[1]), 0.5 * (r[1] - r[0])
+    # rounded to 12 decimals: a range written in decimals ([0.71, 0.79]) gets the midpoint and
+    # half-width those decimals mean (0.75, 0.04), not their binary rounding errors
+    mid, half = round(0.5 * (r[0] + r[1]), 12), round(0.5 * (r[1] - r[0]), 12)
     return float(mid + u * half)
 
 

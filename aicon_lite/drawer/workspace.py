@@ -21,7 +21,12 @@ What limits the workspace, as measured:
   pull, where the hand comes close to the robot's base;
 * the cabinet's angle to the robot (the approach direction) and its bearing;
 * damping and friction of the slide only where the grasp slips (far beyond the shipped
-  ranges).
+  ranges);
+* not captured by these bounds: a few cabinet poses far out and turned (the paper conditions'
+  0.76 m at 7.5 deg) make the arm pass its shoulder singularity (joint 2 near 0, joints 1 and
+  3 counter-rotating) while reaching in; the world's singularity-robust damping then holds the
+  hand off the approach line (about 1 in 20 draws of the paper's pose range, none in 200 of
+  the ``workspace`` distributions, which stay within 0.72 m).
 
 Distances are horizontal, from the robot base's vertical axis to the handle bar's centre.
 """
