@@ -75,7 +75,7 @@ plt.show()
 # | notebook | what you see |
 # |---|---|
 # | `01_gradients_on_a_graph` | the paths, the path-sum identity checked against `jax.grad`, steepest vs. sum, a regime switch, a widget to toggle interconnections |
-# | `05_recursive_estimators` | EKF components in JAX, bearing-only triangulation, and the gradient of uncertainty that moves the camera |
+# | `06_recursive_estimators` | EKF components in JAX, bearing-only triangulation, and the gradient of uncertainty that moves the camera |
 # | `assignments/` | nbgrader exercises: steepest-path selection, a switching EKF update, Blocks World's clear/on update |
 #
 # Blocks World (paper §IV) and the drawer task (§V) notebooks follow the same pattern

@@ -1,7 +1,7 @@
 """Regenerate the paired .ipynb of a notebook from its jupytext .py source, or check that they agree.
 
     python notebooks/build.py                 # every NN_*.py that already has an .ipynb
-    python notebooks/build.py 01_gradients_on_a_graph 05_recursive_estimators
+    python notebooks/build.py 01_gradients_on_a_graph 06_recursive_estimators
     python notebooks/build.py --check         # sources of every pair agree (used by the tests)
 
 Building executes the notebook from a fresh kernel in fast mode (``AICON_FAST=1``)

@@ -9,7 +9,7 @@
 # ---
 
 # %% [markdown]
-# # 02 · Blocks World gradients step by step (paper fig. 2a)
+# # 03 · Blocks World gradients step by step (paper fig. 2a)
 #
 # *Paper §IV-A/B, eqs. (5)–(8).* Blocks World as an AICON network: the likelihoods
 # `on(X, Y)` (block X directly on Y, the table is column `n`) and `clear(X)`, updated
@@ -177,5 +177,5 @@ fig = draw_step_gradients(step_gradients(moves[1].before, goal), NAMES)
 plt.show()
 
 # %% [markdown]
-# Next: `03_goals_and_limits` — what happens with full goal towers, where the naive
+# Next: `04_goals_and_limits` — what happens with full goal towers, where the naive
 # goal has competing subgoals, and where gradients are not enough.

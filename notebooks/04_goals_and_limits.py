@@ -9,9 +9,9 @@
 # ---
 
 # %% [markdown]
-# # 03 · Goals and their limits (paper fig. 2b, §IV-B/C)
+# # 04 · Goals and their limits (paper fig. 2b, §IV-B/C)
 #
-# The network of `02` finds subgoals by itself, but *which* subgoal wins depends on
+# The network of `03` finds subgoals by itself, but *which* subgoal wins depends on
 # how the goal is written. This notebook shows the **naive goal**'s competing
 # subgoals (fig. 2b), the **interconnected goal** that removes them, where the method
 # still needs planning, and two ablations: a passive `on` interconnection and the
@@ -79,7 +79,7 @@ plt.show()
 # holds, so there is nothing to compete with. The goal also states the other half
 # of `G on R`: G must leave the table, a negative weight `−0.6 · w · c(R) = −0.9` on
 # `o(G, table)` (last column; it orders the subgoals "clear G" before "clear R", see
-# `02` and the `goals` module, and changes nothing here, where all is clear).
+# `03` and the `goals` module, and changes nothing here, where all is clear).
 
 # %% tags=["nbval-check-output"]
 s = step_gradients(flat, tower, goal_kind="interconnected")
@@ -156,7 +156,7 @@ plt.show()
 # Making the `on` interconnection passive freezes its regime input `clear`: the two
 # paths through `above → clear` disappear. Only direct stacking remains, so the agent
 # stalls as soon as a block must be cleared that has no goal of its own: in fig. 2a
-# (see `02`) C, B and G must come off, but only R's relation pulls.
+# (see `03`) C, B and G must come off, but only R's relation pulls.
 
 # %% tags=["nbval-check-output"]
 fig2a = from_towers([[0, 1, 2], [3, 4], [5, 6, 7]], 8)

@@ -9,7 +9,7 @@
 # ---
 
 # %% [markdown]
-# # 04 · The Blocks World benchmark (paper fig. 2c)
+# # 05 · The Blocks World benchmark (paper fig. 2c)
 #
 # *Paper §IV-C.* The paper set: 130 seeded random problems, 10–30 blocks, initial
 # tower counts spread over 1–15, uniform random goals (`aicon_lite/data/blocksworld/paper_set.json`,
@@ -20,7 +20,7 @@
 # - **US**: misplaced blocks to the table, then build (about 1.2 × optimal);
 # - **GN1** (Gupta & Nau): a constructive move when one exists, else a deadlocked
 #   block to the table (about 1.01 ×);
-# - **naive** and **interconnected**: the AICON solver of `02`/`03`, no search.
+# - **naive** and **interconnected**: the AICON solver of `03`/`04`, no search.
 #
 # Fast mode (`AICON_FAST=1`, what the tests run) uses the first 20 problems and one
 # seed; full mode all 130 and seeds 0, 1, 2. The same command line writes the table
@@ -84,7 +84,7 @@ print("GN1 closer to optimal than US:", bool(np.mean(np.array(res["GN1"]) / res[
 
 # %% [markdown]
 # The interconnected goal solves everything, close to GN1 and far better than US. The
-# remaining gap is the shortcut of `03`: a block that could go straight from its
+# remaining gap is the shortcut of `04`: a block that could go straight from its
 # tower onto its final place, if that place were cleared first, goes via the table.
 #
 # ## Pure unstack and pure stack problems: exactly optimal

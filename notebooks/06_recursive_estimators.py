@@ -9,7 +9,7 @@
 # ---
 
 # %% [markdown]
-# # 05 · Recursive estimators in JAX
+# # 06 · Recursive estimators in JAX
 #
 # *Paper §III-A (components as Bayesian filters) and §V-B (interactive perception).*
 # A component of eq. (1) is a recursive estimator $\mathbf{x}_t = \mathbf{f}(\mathbf{x}_{t-1};
