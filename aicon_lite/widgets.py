@@ -119,6 +119,31 @@ class InterconnectionPanel:
         return self._render(res)
 
 
+# -- tables ------------------------------------------------------------------------
+def table(header, rows, fmt: str = "{:.4g}"):
+    """A Markdown table for a notebook cell: renders as a table in JupyterLab and HTML exports.
+
+    header: column names; rows: sequences of cells (floats are written with ``fmt``,
+    everything else with ``str``; ``|`` in a cell is escaped). Returns an
+    :class:`IPython.display.Markdown` object; display it as the cell's last expression.
+    """
+    from IPython.display import Markdown
+
+    def cell(v) -> str:
+        if isinstance(v, (float, np.floating)):
+            v = fmt.format(float(v))
+        return str(v).replace("|", "\\|").replace("\n", " ")
+
+    header = [cell(h) for h in header]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for r in rows:
+        r = list(r)
+        if len(r) != len(header):
+            raise ValueError(f"table: a row has {len(r)} cells, the header {len(header)}: {r!r}")
+        lines.append("| " + " | ".join(cell(v) for v in r) + " |")
+    return Markdown("\n".join(lines))
+
+
 # -- the toy network ------------------------------------------------------------
 def toy_steps() -> int:
     """Tick budget of a toy run: 80 in fast mode (enough to reach the goal and to show waiting), else 200."""

@@ -1,25 +1,63 @@
 """Matplotlib drawings of Blocks World states and plans (for notebooks).
 
 Functions return the Figure / Axes they drew on and never call
-``plt.show()``, so notebooks decide how to display them.  Block colours are
-fixed per block index (a qualitative colour map), so a block keeps its
-colour across the frames of a plan strip.
+``plt.show()``, so notebooks decide how to display them.  A block keeps its
+colour across the frames of a plan strip: when every label names a colour
+(``"R"``, ``"G"``, ``"B"``, ... as in the paper's fig. 2, where the letter is
+the colour), the block is drawn in that colour; otherwise the colour comes from
+the block index (a qualitative colour map).
 """
 from __future__ import annotations
 
+import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Rectangle
 
 from .state import FREE, apply_move, towers
 
-__all__ = ["block_color", "draw_state", "draw_problem", "draw_plan"]
+__all__ = ["LETTER_COLORS", "block_color", "colors_for", "draw_state", "draw_problem", "draw_plan"]
+
+#: Block labels that name a colour (the paper's fig. 2 letters) and the colour drawn for them.
+LETTER_COLORS = {
+    "R": "#e03131",   # red
+    "G": "#2f9e44",   # green
+    "B": "#1c7ed6",   # blue
+    "O": "#fd7e14",   # orange
+    "Or": "#c2410c",  # orange-red (a second orange block, darker)
+    "C": "#22b8cf",   # cyan
+    "M": "#d61fc4",   # magenta
+    "T": "#0b7285",   # teal
+    "Y": "#fcc419",   # yellow
+    "P": "#7048e8",   # purple
+    "K": "#343a40",   # black
+    "W": "#f8f9fa",   # white
+}
 
 
-def block_color(b: int, n: int):
-    """RGBA colour of block ``b`` (tab20 for <= 20 blocks, else a hue wheel)."""
+def block_color(b: int, n: int, label: str | None = None):
+    """Colour of block ``b``: ``LETTER_COLORS[label]`` if given and known, else by index
+    (tab20 for <= 20 blocks, a hue wheel beyond)."""
+    if label is not None and str(label) in LETTER_COLORS:
+        return LETTER_COLORS[str(label)]
     cmap = plt.get_cmap("tab20") if n <= 20 else plt.get_cmap("hsv")
     return cmap(b % 20) if n <= 20 else cmap(b / max(n, 1))
+
+
+def colors_for(labels, n: int) -> list:
+    """One colour per block: by label if *every* label names a colour, else by index.
+
+    (Mixing the two would let an unnamed block share a named block's colour, e.g.
+    block 0 of tab20 and ``"B"`` are both blue.)
+    """
+    named = labels is not None and all(str(lab) in LETTER_COLORS for lab in list(labels)[:n])
+    return [block_color(b, n, labels[b] if named else None) for b in range(n)]
+
+
+def _text_color(color) -> str:
+    """Black or white, whichever reads better on ``color`` (relative luminance)."""
+    r, g, b = matplotlib.colors.to_rgb(color)
+    return "black" if 0.2126 * r + 0.7152 * g + 0.0722 * b > 0.45 else "white"
 
 
 def draw_state(under, ax=None, title: str | None = None, labels=None,
@@ -39,12 +77,14 @@ def draw_state(under, ax=None, title: str | None = None, labels=None,
     tws = towers(u)
     hmax = max_height or max((len(t) for t in tws), default=1)
     highlight = set(highlight or ())
+    colors = colors_for(labels, n)
     for x, t in enumerate(tws):
         for y, b in enumerate(t):
-            ax.add_patch(Rectangle((x + 0.05, y), 0.9, 0.95, facecolor=block_color(b, n),
+            ax.add_patch(Rectangle((x + 0.05, y), 0.9, 0.95, facecolor=colors[b],
                                    edgecolor="black", linewidth=2.5 if b in highlight else 0.5))
             txt = str(b) if labels is None else str(labels[b])
-            ax.text(x + 0.5, y + 0.47, txt, ha="center", va="center", fontsize=8)
+            ax.text(x + 0.5, y + 0.47, txt, ha="center", va="center", fontsize=8, color=_text_color(colors[b]),
+                    fontweight="bold")
     ax.plot([-0.2, len(tws) + 0.2], [0, 0], color="saddlebrown", linewidth=3)
     ax.set_xlim(-0.3, max(max_width or 0, len(tws), 1) + 0.3)
     ax.set_ylim(-0.3, hmax + 0.3)
