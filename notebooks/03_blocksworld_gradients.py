@@ -17,10 +17,21 @@
 # off Y). The goal is `g = Σ pull · (1 − on)` over the goal relations. There is no
 # planner: every move is the one whose **steepest path gradient** is largest.
 #
+# **What you learn.** How Blocks World becomes an AICON network; which of its four
+# paths are the paper's eqs. (7) and (8); how the unstack path (eq. 8) produces the
+# subgoals "clear R" and "clear O" without a planner; how to read one step's gradients
+# as heatmaps; and the two places where this implementation departs from the printed
+# equations, and why.
+#
+# **What you need.** `01` (paths, steepest selection) and `02` (declaring a network,
+# regime inputs, nominal second-tick actions).
+#
 # The example is the paper's fig. 2a: three towers, and the only goal is
-# *red on orange* (`o(R, O)`). Everything else is "don't care". The paper's figure
+# *R on O* (`o(R, O)`). Everything else is "don't care". The paper's figure
 # takes B and G off R (subgoal `c(R)`), then C off O (subgoal `c(O)`), then puts R on
-# O; the solver below makes exactly these moves.
+# O; the solver below makes exactly these moves. Each block's letter names its colour
+# (R red, G green, B blue, O orange, C cyan, Or a second, darker orange, M magenta,
+# T teal); the paper's figure draws the goal block O in yellow.
 
 # %%
 import matplotlib.pyplot as plt
@@ -33,8 +44,9 @@ from aicon_lite.blocksworld.model import clear_of, on_matrix
 from aicon_lite.blocksworld.optimal import optimal_length
 from aicon_lite.blocksworld.solver import _network
 from aicon_lite.blocksworld.state import FREE, from_towers
+from aicon_lite.widgets import table
 
-NAMES = "R G B O C Or M T".split()  # red, green, blue, orange, cyan, orange-red, magenta, teal
+NAMES = "R G B O C Or M T".split()  # the letters name the colours the blocks are drawn in
 R, G, B, O, C, Or, M, T = range(8)
 start = from_towers([[R, G, B], [O, C], [Or, M, T]], 8)
 goal = np.full(8, FREE)
@@ -70,7 +82,7 @@ plt.show()
 # next tick stacking X where the goal wants it works better. Neither is written by
 # hand — both come out of differentiating the network along its paths.
 #
-# ## Two changes to the printed equations (DESIGN §2)
+# ## Two changes to the printed equations
 #
 # *Eq. (5) as printed*, `c(X) = 1 − (1/|B|) Σ_Y o(Y, X)`, makes a covered block
 # `1 − 1/n` clear — almost 1 — so an infeasible stack (onto a covered block) pulls
@@ -86,9 +98,10 @@ plt.show()
 #
 # *Nominal second-tick actions.* Eq. (8) needs two ticks, so the Jacobians of the
 # second tick are taken at nominal action values. At `a_stack = a_unstack = 1` the
-# factor `∂o/∂c(X) = c(Y) − 1` is ≈ 0 and the unstack path dies; as the authors do,
-# the second tick's stack signal is 1 only for pairs not yet stacked and its unstack
-# signal 1 only for stacked pairs the goal does not hold.
+# factor `∂o/∂c(X) = c(Y) − 1` is ≈ 0 and the unstack path dies. So the second
+# tick's stack signal is 1 only for pairs not yet stacked, and its unstack signal 1
+# only for stacked pairs the goal does not hold (`model.nominal_stack`,
+# `model.nominal_unstack`).
 #
 # ## The goal's second half: R leaves the table
 #
@@ -103,6 +116,10 @@ plt.show()
 # mover's clear alone, and the leave half acts through it — eq. (8) exactly as
 # printed, with `∂o(R, table)/∂c(R) = −1`. "Clear R" then scores `1.6 · w c(O) |c′(R)|
 # = 0.059`, a little more than "clear O" (`0.056`): B comes off first, as in the figure.
+#
+# Does fig. 2a depend on this weight? Its *order* does: without the leave half the
+# solver makes the same four moves in the order C, B, G, then R → O (the shallower
+# tower is cleared first). The number of moves, four and optimal, does not.
 
 # %% tags=["nbval-check-output"]
 s = step_gradients(start, goal)
@@ -144,9 +161,13 @@ plt.show()
 
 # %% tags=["nbval-check-output"]
 plan, reason, moves = trace(start, goal)
-print("\n".join(describe(moves, NAMES)))
 print(reason, "in", len(plan), "moves; optimal:", optimal_length(start, goal))
 print("the same moves at seeds 0-9:", all(trace(start, goal, seed=k)[0] == plan for k in range(10)))
+
+# %%
+table(["move", "block", "onto", "winning path", "score"],
+      [(m.step, NAMES[m.move[0]], "table" if m.move[1] < 0 else NAMES[m.move[1]], m.path_name, f"{m.score:.4f}")
+       for m in moves])
 
 # %%
 fig = draw_plan_paths(start, moves, None, NAMES, title="fig. 2a regenerated: each move and the path that won it")
@@ -177,5 +198,28 @@ fig = draw_step_gradients(step_gradients(moves[1].before, goal), NAMES)
 plt.show()
 
 # %% [markdown]
+# ## Exercises
+#
+# 1. **A taller tower.** Put a fourth block on R: `from_towers([[R, G, B, Or], [O, C],
+#    [M, T]], 8)` (same goal, R on O). How many moves now, which subgoal comes first,
+#    and is it still optimal? *Hint:* `trace` and `optimal_length`; compare `1 + above`
+#    of R and O with the rule `1 + above(R) < 1.6 (1 + above(O))` from the section on
+#    the goal's second half.
+# 2. **The printed eq. (5).** With `c(X) = 1 − (1/|B|) Σ_Y o(Y, X)` and 8 blocks, what is
+#    the clear likelihood of R at the start, and of O? What would the stack gradient of
+#    `R on O` be compared with a stack onto a clear block? *Hint:* count the blocks on R
+#    and on O; eq. (7) is `∂g/∂o(R, O) · c(R) c(O)`.
+#
+# <details><summary>Answers</summary>
+#
+# 1. Five moves, optimal (`optimal_length` is 5 as well). Now R is under three blocks
+#    and O under one: `1 + 3 = 4` is not below `1.6 · 2 = 3.2`, so the shallower tower
+#    goes first — C off O — then Or, B and G off R, then R → O.
+# 2. Only one block stands directly on R (G) and one on O (C), so printed eq. (5) gives
+#    `c(R) = c(O) = 1 − 1/8 = 0.875`: the infeasible stack `R on O` gets
+#    `0.875² ≈ 0.77` of the gradient of a feasible one. That is the trap the modified
+#    clear avoids; with ours it is `1/9 · 1/4 ≈ 0.03`.
+# </details>
+#
 # Next: `04_goals_and_limits` — what happens with full goal towers, where the naive
 # goal has competing subgoals, and where gradients are not enough.

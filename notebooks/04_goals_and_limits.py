@@ -16,6 +16,13 @@
 # subgoals (fig. 2b), the **interconnected goal** that removes them, where the method
 # still needs planning, and two ablations: a passive `on` interconnection and the
 # sum of all paths instead of the steepest.
+#
+# **What you learn.** Why the way a goal is written decides which subgoal wins; the
+# naive goal's competing subgoals and the interconnected goal that orders them; why
+# the Sussman anomaly needs no planning here but a shortcut does; what the two
+# ablations (passive `on`, sum of paths) break.
+#
+# **What you need.** `03` (the Blocks World network, eqs. 7–8, the heatmaps).
 
 # %%
 import matplotlib.pyplot as plt
@@ -26,7 +33,7 @@ from aicon_lite.blocksworld.explain import (draw_plan_paths, draw_step_gradients
                                             step_gradients, tower_to_tower, trace)
 from aicon_lite.blocksworld.optimal import optimal_length
 from aicon_lite.blocksworld.state import FREE, from_towers, towers
-from aicon_lite.widgets import blocksworld_panel, blocksworld_summary
+from aicon_lite.widgets import blocksworld_panel, blocksworld_summary, table
 
 # %% [markdown]
 # ## Fig. 2b: the naive goal's conflict
@@ -61,13 +68,17 @@ print("over seeds 0-9: some run backtracks:", any(len(p) > 2 for p, _, _ in naiv
 # states the run came back to as `(first visit, revisit)` move counts:
 
 # %%
-for seed, (plan, reason, moves) in enumerate(naive_runs):
-    print(f"seed {seed}: {len(plan)} moves, revisited {revisits(flat, moves)}")
+table(["seed", "moves", "states revisited (first visit, revisit)"],
+      [(seed, len(plan), revisits(flat, moves) or "none") for seed, (plan, _, moves) in enumerate(naive_runs)])
+
+# %% [markdown]
+# The paper's fig. 2b backtracks once: four moves, B on G, B off again, G on R, B on G.
+# The first seed that does exactly that:
 
 # %%
-worst = max(range(10), key=lambda k: len(naive_runs[k][0]))
-fig = draw_plan_paths(flat, naive_runs[worst][2], tower, RGB,
-                      title=f"naive goal, seed {worst}: B on G wins the tie and must come off again")
+once = next(k for k, (plan, _, _) in enumerate(naive_runs) if len(plan) == 4)
+fig = draw_plan_paths(flat, naive_runs[once][2], tower, RGB,
+                      title=f"naive goal, seed {once}: B on G wins the tie and must come off again (fig. 2b)")
 plt.show()
 
 # %% [markdown]
@@ -111,7 +122,9 @@ print("interconnected optimal at seeds 0-9:", set(lengths["interconnected"]) == 
 print("naive longer than optimal at some seed:", max(lengths["naive"]) > 3)
 
 # %%
-print(lengths)
+table(["goal", *[f"seed {k}" for k in range(10)]], [(kind, *v) for kind, v in lengths.items()])
+
+# %%
 worst = int(np.argmax(lengths["naive"]))
 _, _, moves = trace(sussman, sussman_goal, goal_kind="naive", seed=worst)
 fig = draw_plan_paths(sussman, moves, sussman_goal, ABC, title=f"naive goal, seed {worst}: A on B too early, undone")
@@ -122,8 +135,11 @@ plt.show()
 # ordering in the state-dependent goal. What *does* need foresight is a **shortcut**:
 # a block that must move anyway can sometimes go straight onto its final place
 # instead of via the table — if another tower is cleared first. We search small
-# random problems (400 uniform 6-block problems) for one where the interconnected
-# goal is longer than optimal at every seed 0-4.
+# random problems for one where the interconnected goal is longer than optimal at
+# every seed 0–4. `find_suboptimal` draws 400 uniform random 6-block problems (initial
+# state and goal), solves each with the interconnected goal at the five seeds and with
+# the exact optimal solver, and returns the problem whose *shortest* run exceeds the
+# optimum by the most moves.
 
 # %% tags=["nbval-check-output"]
 found = find_suboptimal(6, count=400, seed=0, solver_seeds=range(5))
@@ -162,10 +178,12 @@ plt.show()
 fig2a = from_towers([[0, 1, 2], [3, 4], [5, 6, 7]], 8)
 fig2a_goal = np.full(8, FREE)
 fig2a_goal[0] = 3  # R on O
+rows = []
 for problem, g, name in ((flat, tower, "fig. 2b"), (sussman, sussman_goal, "Sussman"), (fig2a, fig2a_goal, "fig. 2a")):
     for passive in ((), ("on",)):
         plan, reason, moves = trace(problem, g, passive=passive)
-        print(f"{name:8s} on {'passive' if passive else 'active '}: {reason} after {len(moves)} moves")
+        rows.append((name, "passive" if passive else "active", reason, len(moves)))
+        print(f"{name:8s} on {rows[-1][1]:7s}: {reason} after {len(moves)} moves")
 
 # %% [markdown]
 # Fig. 2b still works (it only stacks), and so does Sussman: C's own goal is the
@@ -216,16 +234,49 @@ panel.show()
 fig = panel.static("steepest", (), "naive", 3)
 plt.show()
 
-# %% tags=["nbval-check-output"]
-opt = optimal_length(sussman, sussman_goal)
-for mode in ("steepest", "sum"):  # the interconnected goal has no ties here: the same at every seed
-    for passive in ((), ("on",)):
-        plan, reason, moves = trace(sussman, sussman_goal, mode=mode, passive=passive, seed=3)
-        print(blocksworld_summary("interconnected", mode, passive, 3, plan, reason, moves, optimal=opt))
+# %% [markdown]
+# Every setting of the panel at seed 3, as one table (the interconnected goal has no
+# ties here, so its rows are the same at every seed):
 
 # %%
+opt = optimal_length(sussman, sussman_goal)
+settings = {}
 for kind in ("interconnected", "naive"):
     for mode in ("steepest", "sum"):
         for passive in ((), ("on",)):
             plan, reason, moves = trace(sussman, sussman_goal, goal_kind=kind, mode=mode, passive=passive, seed=3)
-            print(blocksworld_summary(kind, mode, passive, 3, plan, reason, moves, optimal=opt))
+            settings[kind, mode, passive] = (plan, reason, moves)
+table(["goal", "gradient", "on", "outcome", "moves (optimal %d)" % opt],
+      [(k, m, "passive" if p else "active", r, len(mv)) for (k, m, p), (_, r, mv) in settings.items()])
+
+# %% tags=["nbval-check-output"]
+for mode in ("steepest", "sum"):
+    for passive in ((), ("on",)):
+        plan, reason, moves = settings["interconnected", mode, passive]
+        print(blocksworld_summary("interconnected", mode, passive, 3, plan, reason, moves, optimal=opt))
+
+# %% [markdown]
+# ## Exercises
+#
+# 1. **Four blocks.** Four blocks A, B, C, D on the table; goal: the tower A, B, C, D
+#    (D on top). Run both goals at seeds 0–9 and compare with the optimum. *Hint:*
+#    `A, B, C, D = range(4)`, `from_towers([[A], [B], [C], [D]], 4)`,
+#    `from_towers([[A, B, C, D]], 4)`, `trace(..., goal_kind=..., seed=k)`.
+# 2. **Why the sum stalls.** In the ablation-2 cell, the stack path gives `+1.5` and the
+#    stack-via-clear path `−3.0` for G on R. Derive the `−3` from `clear = (1 + above)^−2`
+#    and the nominal second-tick stack signal. *Hint:* `d clear/d above` at `above = 0`.
+#
+# <details><summary>Answers</summary>
+#
+# 1. Optimal is 3 moves. The interconnected goal needs 3 at every seed: only
+#    `B on A` pulls at first, then `C on B`, then `D on C`. The naive goal pulls all
+#    three relations at once; whenever it stacks a block onto one that still has to
+#    move, the unstack path asks for it back. At seeds 0–9 it needs between 3 and 13
+#    moves, and at seed 0 it does not reach the goal at all: it runs into the step
+#    bound, cycling between the competing subgoals (the reason line says so).
+# 2. Stacking G on R sets `o(G, R)` to 1, so `above(R)` grows by 1 and
+#    `clear(R) = (1 + above)^−2` changes by `−2 (1 + 0)^−3 = −2` per unit. In the
+#    second tick the nominal stack signal of the same relation is 1 (the pair is not
+#    yet stacked before the move), and its stack term `c(G) c(R) · 1` carries the goal
+#    weight `w = 1.5`: `w · c(G) · (−2) = −3`.
+# </details>

@@ -11,7 +11,16 @@
 # %% [markdown]
 # # 05 · The Blocks World benchmark (paper fig. 2c)
 #
-# *Paper §IV-C.* The paper set: 130 seeded random problems, 10–30 blocks, initial
+# *Paper §IV-C.*
+#
+# **What you learn.** How AICON's plans compare with the optimum and with two classic
+# Blocks World heuristics on the paper's 130 random problems (fig. 2c); why pure
+# stacking and unstacking problems come out optimal; why the naive goal cycles.
+#
+# **What you need.** `03` and `04` (the Blocks World network, naive and interconnected
+# goals, the shortcut that needs foresight).
+#
+# The paper set: 130 seeded random problems, 10–30 blocks, initial
 # tower counts spread over 1–15, uniform random goals (`aicon_lite/data/blocksworld/paper_set.json`,
 # built by `aicon_lite.blocksworld.problems`). Every method's plans are validated
 # independently and compared with the exact optimum (misplaced blocks + a minimum
@@ -37,6 +46,7 @@ from IPython.display import Image, display
 from aicon_lite import fast_mode
 from aicon_lite.blocksworld.benchmark import evaluate, load_set, plot_fig2c, summary_rows
 from aicon_lite.blocksworld.explain import revisits, trace
+from aicon_lite.widgets import table
 
 problems = load_set("paper_set")
 seeds = (0,) if fast_mode() else (0, 1, 2)
@@ -70,9 +80,8 @@ with tempfile.TemporaryDirectory() as tmp:
 # Solved fraction, and the mean of plan length / optimal over the solved problems.
 
 # %%
-print(f"{'method':24s} {'solved':>8s} {'length/optimal':>15s}")
-for key, solved, ratio, _ in summary_rows(res):
-    print(f"{key:24s} {100 * solved:7.1f}% {ratio:15.4f}")
+table(["method", "solved", "length / optimal"],
+      [(key, f"{100 * solved:.1f} %", f"{ratio:.4f}") for key, solved, ratio, _ in summary_rows(res)])
 
 # %% tags=["nbval-check-output"]
 inter = [k for k in res if k.startswith("interconnected/") and not k.endswith("/reasons")]
@@ -98,9 +107,9 @@ pure = {}
 for name in ("unstack_set", "stack_set"):
     ps = load_set(name)[: 10 if fast_mode() else None]
     pure[name] = evaluate(ps, seeds=(0,))
-    for key, solved, ratio, _ in summary_rows(pure[name]):
-        if not key.startswith("naive"):
-            print(f"{name:12s} {key:22s} solved {100 * solved:5.1f}%  length/optimal {ratio:.4f}")
+table(["set", "method", "solved", "length / optimal"],
+      [(name, key, f"{100 * solved:.1f} %", f"{ratio:.4f}") for name, r in pure.items()
+       for key, solved, ratio, _ in summary_rows(r) if not key.startswith("naive")])
 
 # %% tags=["nbval-check-output"]
 for name, r in pure.items():
@@ -139,6 +148,33 @@ print("last 8 moves (block, destination):", [m.move for m in moves[-8:]])
 # %% [markdown]
 # The interconnected goal removes the competition by construction: a relation pulls
 # only once its lower block is final, so nothing that is stacked has to come off again.
-# Whether the authors' naive runs avoided the cycles through their (accidentally
-# global) "moves already tried" memory, we cannot tell from the paper; without such a
-# memory, plain steepest descent on the naive goal cycles.
+# The paper reports that its naive goal solved every instance too; the paper does not
+# say how its runs avoided such cycles, and here, without any memory of visited
+# states, plain steepest descent on the naive goal cycles.
+#
+# ## Exercises
+#
+# 1. **Where the gap comes from.** Take the interconnected runs that are longer than
+#    optimal and count, for each, how many blocks the optimal plan moves tower-to-tower
+#    that the AICON plan sends via the table. *Hint:* `explain.tower_to_tower(initial,
+#    plan)` on both plans (`optimal.optimal_plan` gives an optimal one); `res` holds
+#    the lengths.
+# 2. **A memory for the naive goal.** Sketch (in words or code) the smallest change to
+#    the naive solver that would stop it from cycling, and say what it costs: which of
+#    the method's properties does a memory of visited states give up?
+#
+# <details><summary>Answers</summary>
+#
+# 1. On the full paper set at seed 0, 39 of the 130 interconnected runs are longer than
+#    optimal, and in all 39 the number of extra moves equals the number of extra
+#    tower-to-tower moves in the optimal plan: each extra move is a missed shortcut.
+#    The optimal plan moves a block straight onto its final place; the interconnected
+#    run moves it to the table first because its goal support was not yet clear (the
+#    example in `04` is one).
+# 2. For example: forbid moves that lead back to a state already visited (a tabu
+#    list), or add a penalty for revisits to the score. It breaks cycles, but the
+#    decision then depends on the history, not only on the current state and goal:
+#    the controller is no longer a pure function of the estimates, and after a
+#    disturbance (a block moved by someone else) the memory can forbid exactly the
+#    move that is now needed.
+# </details>

@@ -16,7 +16,17 @@
 # \mathbf{c}_1, \dots)$. With an extended Kalman filter (EKF) the estimate is a Gaussian
 # $\mathcal{N}(\mu, \Sigma)$, and because every step is a differentiable JAX function,
 # a goal can depend on the **uncertainty** $\Sigma$ — and its gradient tells the robot
-# how to act to learn more. `aicon_lite.core.estimators` provides:
+# how to act to learn more.
+#
+# **What you learn.** Components as Bayesian filters in JAX: the EKF equals the Kalman
+# filter on a linear model; a likelihood weight switches a measurement on and off;
+# one bearing cannot tell depth; the gradient of the posterior uncertainty with
+# respect to the camera's position says where to move to triangulate.
+#
+# **What you need.** `01`–`02` (components, eq. 3); the Kalman filter's predict and
+# update equations (mean, covariance, gain); `jax.grad`.
+#
+# `aicon_lite.core.estimators` provides:
 #
 # - `ekf_predict(belief, f, u, Q)` — $\mu' = f(\mu, u)$, $\Sigma' = F \Sigma F^\top + Q$ with $F = \partial f / \partial x$ by `jax.jacfwd`;
 # - `ekf_update(belief, z, h, R, weight)` — the measurement update with a likelihood weight $w$ (gain $wK$, Joseph form), which is how an active interconnection such as `p_visible` switches a measurement on and off.
@@ -26,6 +36,7 @@ import jax
 import jax.numpy as jnp
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.colors import LogNorm
 from matplotlib.patches import Ellipse
 
 from aicon_lite.core import Gaussian, descend, ekf_predict, ekf_update, kf_predict, kf_update
@@ -107,14 +118,21 @@ print("after one look: trace(Σ) = %.3f, gradient at the camera:" % float(jnp.tr
 # At the camera itself the gradient points only along the ray (moving sideways by
 # $\pm\delta$ helps equally, so the first-order lateral term vanishes by symmetry).
 # Anywhere else, the field of $-\nabla_{\mathbf{c}} \operatorname{tr}\Sigma^+$ turns
-# sideways: **move across the line of sight to triangulate**.
+# sideways: **move across the line of sight to triangulate**. The gradient's size
+# varies over orders of magnitude (it is huge right next to the point), so the arrows
+# below all have the same length and show only the direction; the colour gives the
+# size on a log scale.
 
 # %%
 gx, gy = np.meshgrid(np.linspace(-1.0, 1.5, 11), np.linspace(-1.5, 2.5, 11))
 cams = jnp.stack([gx.ravel(), gy.ravel(), jnp.zeros(gx.size)], axis=1)
 field = -np.asarray(jax.vmap(grad_trace, in_axes=(0, None))(cams, first))
-fig, ax = plt.subplots(figsize=(5.5, 4.5))
-ax.quiver(gx.ravel(), gy.ravel(), field[:, 0], field[:, 1], angles="xy", color="#4281a4")
+size = np.linalg.norm(field[:, :2], axis=1)
+unit = field[:, :2] / np.maximum(size, 1e-12)[:, None]
+fig, ax = plt.subplots(figsize=(6.2, 4.5))
+q = ax.quiver(gx.ravel(), gy.ravel(), unit[:, 0], unit[:, 1], size, angles="xy", scale_units="xy", scale=5.0,
+              cmap="viridis", norm=LogNorm(vmin=max(size.min(), 1e-6), vmax=size.max()), width=0.006)
+fig.colorbar(q, ax=ax, label=r"$|\nabla_c\,\mathrm{tr}\,\Sigma^+|$ (x-y part)")
 ax.plot(*P_TRUE[:2], "r*", ms=14, label="true point")
 ax.plot([0, P_TRUE[0]], [0, P_TRUE[1]], "k:", lw=1, label="first line of sight")
 ax.set_aspect("equal"), ax.set_xlabel("camera x"), ax.set_ylabel("camera y")
@@ -128,6 +146,13 @@ plt.show()
 # Fifteen noisy bearings each: once from a camera that stays at the origin, once
 # from a camera that moves by eq. (3), $\mathbf{c} \leftarrow \mathbf{c} - k\nabla_{\mathbf{c}}
 # \operatorname{tr}\Sigma^+$, with a speed cap of 0.3 per step.
+#
+# **The gain** `k = 50`. Right after the first noisy bearing the gradient is steep,
+# and `k ∇` exceeds the cap for any gain worth using: the camera starts at the cap,
+# 0.3 per step. As the point gets localised the gradient shrinks, and from then on
+# the step is `k ∇`, so the gain decides how long the camera keeps moving. With
+# `k = 50` it moves at the cap for five steps and then slows down, within the plot's
+# range; exercise 1 varies it.
 
 # %%
 def run(policy, steps=15, seed=0):
@@ -180,7 +205,38 @@ print("moving camera's estimate within 0.2 of the point:", err["active"] < 0.2,
 # %% [markdown]
 # The static camera keeps its wrong depth (the ellipse stays a long needle along the
 # line of sight); the camera that follows the uncertainty gradient sidesteps, and the
-# needle collapses into a point at the right place. In the drawer task (§V-B) the
-# same gradient, through `p_visible` and the handle pose estimate, makes the robot
-# move its in-hand camera before it grasps — interactive perception emerging from
-# gradient descent.
+# needle collapses into a point at the right place. In the paper's drawer task (§V-B,
+# fig. 3a–c) the same kind of gradient, through `p_visible` and the handle pose
+# estimate, moves the in-hand camera to triangulate the handle before grasping —
+# interactive perception emerging from gradient descent. Notebooks `07`–`08` build
+# this package's drawer network and run it.
+#
+# ## Exercises
+#
+# 1. **How far sideways?** Run the active camera with `gain=5.0` and with `gain=500.0`
+#    (change `descend(..., gain=...)` in `run`). How does the final `trace Σ` compare
+#    with `gain=50`? *Hint:* print `jnp.trace(beliefs[-1].cov)` for each.
+# 2. **Switch the camera off.** Use `ekf_update(..., weight=w)` with `w = 0.5` for
+#    every measurement of the static camera. Is the final estimate more or less
+#    certain, and does its depth error change? *Hint:* the weight scales the gain;
+#    a static camera never learns depth, whatever the weight.
+# 3. **Why not the entropy?** Replace `jnp.trace(...)` in `trace_after` by
+#    `aicon_lite.core.entropy` of the posterior. Does the field still point across
+#    the line of sight?
+#
+# <details><summary>Answers</summary>
+#
+# 1. The first steps are at the cap for all three gains. With `gain=5` the camera
+#    slows down after two steps and ends more uncertain (final `trace Σ` about 0.013
+#    against 0.0034 for 50, seed 0); with 500 it stays at the cap for eleven steps,
+#    travels much further and ends less uncertain (about 0.0013). A larger gain buys
+#    certainty with travel.
+# 2. Slightly more uncertain (final `trace Σ` 0.44 against 0.43): each update
+#    removes less covariance, but fifteen half-weighted bearings from one place still
+#    pin down the direction. The depth error stays about 1.1–1.2: the needle along the
+#    line of sight does not shrink with more or stronger looks from the same place.
+# 3. Yes: the entropy of a Gaussian is `½ log det Σ` plus a constant, and, like the
+#    trace, it shrinks most when the new bearing comes from a different direction.
+#    The arrows' sizes differ (log det weighs the small axes more), their directions
+#    are similar away from the line of sight.
+# </details>

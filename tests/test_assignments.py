@@ -3,23 +3,40 @@
 For every ``notebooks/assignments/aN_*.py``: ``nbgrader generate_assignment`` releases it
 without solutions and without hidden tests; ``nbgrader autograde`` gives the
 instructor's solution full marks and the released stub zero; ``nbgrader export``
-reports the scores.
+reports the scores. nbgrader runs without the venv's ``bin`` on ``PATH`` (as from a shell
+that did not activate it): the course's ``nbgrader_config.py`` must make that work.
+
+Each assignment also has plausible wrong solutions in ``tests/assignment_wrong/aN_*.py``
+(the instructor's solution with one function replaced, see that folder's README); each
+must score below full marks, and exactly the score its file states. They are graded by
+:func:`grade`, which runs the source notebook's cells (hidden tests included) in one
+namespace and scores a grade cell like nbgrader does: its points if it raises nothing
+and writes nothing to stderr, else 0. That this matches nbgrader is checked on the
+solution, the stub and one wrong solution, which also go through ``nbgrader autograde``.
 """
 
+import contextlib
 import csv
 import importlib.util
+import io
+import linecache
 import os
+import re
 import shutil
 import subprocess
 import sys
 from pathlib import Path
 
+import jupytext
 import nbformat
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 ASSIGN = ROOT / "notebooks" / "assignments"
+WRONG = Path(__file__).resolve().parent / "assignment_wrong"
 BIN = Path(sys.executable).parent
+#: wrong solutions that nbgrader itself also autogrades (to check :func:`grade` against it)
+CROSS_CHECK = {"a1_steepest_selection": "a1_exact_ties"}
 
 
 def _builder():
@@ -33,6 +50,65 @@ builder = _builder()
 NAMES = [p.stem for p in builder.assignments()]
 
 
+def wrong_solutions(name: str) -> list[Path]:
+    return sorted(WRONG.glob(f"{name.split('_')[0]}_*.py"))
+
+
+def parse_wrong(path: Path) -> tuple[float, dict]:
+    """(expected score, {solution cell grade_id: code appended to that cell}) of a wrong-solution file."""
+    text = path.read_text()
+    m = re.search(r"^EXPECTED_SCORE = ([0-9.]+)$", text, re.M)
+    assert m, f"{path.name}: no EXPECTED_SCORE line"
+    parts = re.split(r"^# %% (\S+)\n", text, flags=re.M)
+    overrides = dict(zip(parts[1::2], parts[2::2]))
+    assert overrides, f"{path.name}: no '# %% <grade_id>' section"
+    return float(m.group(1)), overrides
+
+
+def _meta(cell) -> dict:
+    return cell.metadata.get("nbgrader", {})
+
+
+def source_notebook(name: str):
+    return jupytext.read(ASSIGN / f"{name}.py")
+
+
+def submission(name: str, overrides: dict):
+    """The source notebook with code appended to solution cells (what a student's wrong answer runs as)."""
+    nb = source_notebook(name)
+    ids = {_meta(c).get("grade_id") for c in nb.cells if _meta(c).get("solution")}
+    unknown = set(overrides) - ids
+    assert not unknown, f"{name}: no solution cells {sorted(unknown)} (solution cells: {sorted(ids)})"
+    for c in nb.cells:
+        gid = _meta(c).get("grade_id")
+        if gid in overrides:
+            c.source = c.source + "\n\n" + overrides[gid]
+    return nb
+
+
+def grade(nb) -> tuple[float, float, dict]:
+    """Run every code cell in one fresh namespace; (score, max score, {grade_id: points}) as nbgrader scores them."""
+    ns: dict = {"__name__": "__main__"}
+    points, got = 0.0, {}
+    for k, c in enumerate(nb.cells):
+        if c.cell_type != "code":
+            continue
+        out, err = io.StringIO(), io.StringIO()
+        ok = True
+        fname = f"<assignment-cell-{id(nb)}-{k}>"  # in linecache, so that inspect.getsource works as in a kernel
+        linecache.cache[fname] = (len(c.source), None, c.source.splitlines(True), fname)
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                exec(compile(c.source, fname, "exec"), ns)
+            except Exception:  # noqa: BLE001 - a failing cell scores 0, like nbgrader's error output
+                ok = False
+        if _meta(c).get("grade") and not _meta(c).get("solution"):
+            pts = float(_meta(c)["points"])
+            points += pts
+            got[_meta(c)["grade_id"]] = pts if ok and not err.getvalue() else 0.0
+    return sum(got.values()), points, got
+
+
 def _nbgrader(course, env, *args):
     r = subprocess.run([str(BIN / "nbgrader"), *args], cwd=course, env=env, capture_output=True, text=True,
                        timeout=900)
@@ -42,13 +118,14 @@ def _nbgrader(course, env, *args):
 
 @pytest.fixture(scope="module")
 def course(tmp_path_factory):
-    """A built course: released, both submissions autograded, grades exported; returns (dir, grades)."""
+    """A built course: released, submissions autograded, grades exported; returns (dir, grades)."""
     tmp = tmp_path_factory.mktemp("course")
     course, home = tmp / "course", tmp / "home"
     home.mkdir()
     env = {k: v for k, v in os.environ.items() if not k.startswith(("JUPYTER", "MPLBACKEND"))}
     env.update(HOME=str(home), JUPYTER_CONFIG_DIR=str(home / ".jupyter"), JUPYTER_DATA_DIR=str(home / "data"),
-               JUPYTER_RUNTIME_DIR=str(home / "runtime"), PATH=f"{BIN}{os.pathsep}{env.get('PATH', '')}",
+               JUPYTER_RUNTIME_DIR=str(home / "runtime"),
+               PATH=os.pathsep.join(d for d in env.get("PATH", "").split(os.pathsep) if Path(d) != BIN),
                PYTHONPATH=str(ROOT) + os.pathsep + env.get("PYTHONPATH", ""))
     assert builder.build(course) == NAMES
     for name in NAMES:
@@ -57,6 +134,17 @@ def course(tmp_path_factory):
             dest = course / "submitted" / student / name
             dest.mkdir(parents=True)
             shutil.copy(src / name / f"{name}.ipynb", dest / f"{name}.ipynb")
+        if name in CROSS_CHECK:  # the release with the wrong answer filled in, as a student would submit it
+            _, overrides = parse_wrong(WRONG / f"{CROSS_CHECK[name]}.py")
+            wrong = submission(name, overrides)
+            nb = nbformat.read(course / "release" / name / f"{name}.ipynb", as_version=4)
+            by_id = {_meta(c).get("grade_id"): c.source for c in wrong.cells}
+            for c in nb.cells:
+                if _meta(c).get("solution"):
+                    c.source = by_id[_meta(c)["grade_id"]]
+            dest = course / "submitted" / "wrong" / name
+            dest.mkdir(parents=True)
+            nbformat.write(nb, dest / f"{name}.ipynb")
         _nbgrader(course, env, "autograde", name, "--force")
     _nbgrader(course, env, "export", "--to", str(tmp / "grades.csv"))
     with open(tmp / "grades.csv") as f:
@@ -64,8 +152,8 @@ def course(tmp_path_factory):
     return course, grades
 
 
-def test_at_least_three_assignments():
-    assert len(NAMES) >= 3, NAMES
+def test_at_least_four_assignments():
+    assert len(NAMES) >= 4, NAMES
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -97,3 +185,38 @@ def test_solution_full_marks_stub_zero(course, name):
     assert float(sol["max_score"]) > 0
     assert float(sol["score"]) == float(sol["max_score"]), f"solution of {name}: {sol['score']}/{sol['max_score']}"
     assert float(stub["score"]) == 0.0, f"released stub of {name} scored {stub['score']}"
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_in_process_grading_matches_nbgrader(course, name):
+    """:func:`grade` gives the solution and the released stub the scores nbgrader gave them."""
+    course_dir, grades = course
+    score, top, _ = grade(source_notebook(name))
+    assert (score, top) == (float(grades[(name, "solution")]["score"]), float(grades[(name, "solution")]["max_score"]))
+    stub = source_notebook(name)
+    rel = nbformat.read(course_dir / "release" / name / f"{name}.ipynb", as_version=4)
+    rel_src = {_meta(c).get("grade_id"): c.source for c in rel.cells if _meta(c).get("solution")}
+    for c in stub.cells:
+        if _meta(c).get("solution"):
+            c.source = rel_src[_meta(c)["grade_id"]]
+    assert grade(stub)[0] == float(grades[(name, "stub")]["score"]) == 0.0
+    if name in CROSS_CHECK:
+        expected, overrides = parse_wrong(WRONG / f"{CROSS_CHECK[name]}.py")
+        assert float(grades[(name, "wrong")]["score"]) == grade(submission(name, overrides))[0] == expected
+
+
+def _wrong_cases():
+    return [pytest.param(name, path, id=path.stem) for name in NAMES for path in wrong_solutions(name)]
+
+
+def test_every_assignment_has_wrong_solutions():
+    for name in NAMES:
+        assert len(wrong_solutions(name)) >= 3, f"{name}: fewer than 3 wrong solutions in {WRONG}"
+
+
+@pytest.mark.parametrize("name, path", _wrong_cases())
+def test_wrong_solution_scores_below_full(name, path):
+    expected, overrides = parse_wrong(path)
+    score, top, per_cell = grade(submission(name, overrides))
+    assert score < top, f"{path.name} got full marks {score}/{top}: the tests do not catch it"
+    assert score == expected, f"{path.name}: {score}/{top} (expected {expected}); per cell {per_cell}"

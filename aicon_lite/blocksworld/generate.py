@@ -91,7 +91,7 @@ def randbelow(rng: np.random.Generator, bound: int) -> int:
     """Exact uniform integer in ``[0, bound)`` for arbitrarily large ``bound``.
 
     Draws ``bit_length`` random bits from ``rng`` in 32-bit words and rejects
-    values ``>= bound`` (acceptance probability > 1/2).
+    values ``>= bound`` (each draw is kept with probability > 1/2).
     """
     if bound <= 0:
         raise ValueError("randbelow: bound must be positive")

@@ -12,9 +12,8 @@ Quantities (``n`` blocks, column ``n`` of ``on`` is the table):
 
 Eq. (6) is used as printed, ``o_t = o_{t-1} + c(X) c(Y) a_stack - c(X) a_unstack``,
 with the clear likelihoods of the previous tick. Eq. (5) is changed, for two
-known traps (the project design notes (``shared/DESIGN.md``) §2): with the printed ``1 - (1/|B|) sum_Y o(Y, X)``
-a covered block is ``1 - 1/n`` clear, so infeasible stacks pull almost as hard
-as feasible ones; and with a hard 0/1 clear the unstack path of eq. (8) dies
+known traps: with the printed ``1 - (1/|B|) sum_Y o(Y, X)`` a covered block is
+``1 - 1/n`` clear, so infeasible stacks pull almost as hard as feasible ones; and with a hard 0/1 clear the unstack path of eq. (8) dies
 whenever anything else is covered. We use ``clear(X) = (1 + above(X))^-2``,
 where ``above(X) = sum_Y on(Y, X) (1 + above(Y))`` counts *all* blocks over X
 (a linear system, solved along each tower and differentiated implicitly). A clear block is 1, a block
@@ -27,8 +26,8 @@ unstack gradient the path ``a_unstack → on → above → clear ⇒ on → g``,
 from :meth:`aicon_lite.core.Compiled.decide`, unrolled over two ticks. In the
 second tick the actions take *nominal* values conditioned on the state (the
 stack term only for pairs not yet stacked, the unstack term only for stacked
-pairs), as the authors do: at ``a_stack = a_unstack = 1`` the unstack path
-would vanish (``dc/do`` factor ``c(Y) - 1``).
+pairs): at ``a_stack = a_unstack = 1`` the unstack path would vanish (``dc/do``
+factor ``c(Y) - 1``).
 """
 
 from __future__ import annotations

@@ -23,15 +23,25 @@
 #
 # Implement, with `jax.numpy`:
 #
+# 0. `_pick(scores, key, rtol)` → the flat index of the largest entry of `scores`.
+#    **Ties** — entries within a relative `rtol = 1e-6` of the maximum, i.e.
+#    `score >= best - rtol * |best|` — are broken *uniformly at random* with the PRNG
+#    key `key`, so that the same key always gives the same choice. (Gradient norms
+#    computed along different paths differ in the last bits even when they are
+#    mathematically equal; exact equality would miss such ties.)
 # 1. `candidate_norms(grads, group_ids, n_groups)` → `(P, G)`: the Euclidean norm of
 #    each path's gradient restricted to each group.
 # 2. `steepest(grads, enabled, group_ids, n_groups, key)` → `(path, group)`: the
-#    enabled candidate with the largest norm. **Ties** (equal up to a relative 1e-6)
-#    are broken *uniformly at random* with the PRNG key `key`, so that the same key
-#    always gives the same choice.
+#    enabled candidate with the largest norm (ties as in `_pick`). Note that the
+#    candidates are (path, group) *pairs*: this is not "the steepest path, then its
+#    steepest group".
 # 3. `sum_ablation(grads, enabled, group_ids, n_groups, key)` → `(direction, group)`:
 #    add the gradients of all enabled paths, pick the steepest group of the sum (ties
 #    as above), and return the summed gradient zeroed outside that group.
+#
+# **Grading.** Each function has a cell of visible tests (small examples you can check
+# by hand) and a cell of hidden tests (random cases against a reference, and the tie
+# rule), 14 points in all. A cell scores its points when it runs without error.
 
 # %% nbgrader={"grade": false, "grade_id": "imports", "locked": true, "schema_version": 3, "solution": false, "task": false}
 import jax
@@ -78,12 +88,34 @@ def sum_ablation(grads, enabled, group_ids, n_groups, key):
 # A small example you can check by hand: three paths, an action with four entries in
 # two groups `[0, 0, 1, 1]`.
 
-# %% nbgrader={"grade": true, "grade_id": "test_norms", "locked": true, "points": 2, "schema_version": 3, "solution": false, "task": false}
+# %% nbgrader={"grade": true, "grade_id": "test_pick", "locked": true, "points": 1, "schema_version": 3, "solution": false, "task": false}
+key = jax.random.PRNGKey(0)
+assert int(_pick(jnp.array([0.1, 3.0, 2.0]), key)) == 1
+picks = {int(_pick(jnp.array([2.0, 0.5, 2.0]), jax.random.PRNGKey(s))) for s in range(30)}
+assert picks == {0, 2}, f"exact ties must be broken at random among the tied entries only, got {picks}"
+
+# %% nbgrader={"grade": true, "grade_id": "test_pick_hidden", "locked": true, "points": 2, "schema_version": 3, "solution": false, "task": false}
+# hidden: the tolerance rtol = 1e-6 (near-ties are ties, a gap of 1e-4 is not), the same key gives the same pick
+### BEGIN HIDDEN TESTS
+_near = jnp.array([1.0, 1.0 - 1e-7, 0.3], jnp.float32)  # within rtol 1e-6: a tie
+assert {int(_pick(_near, jax.random.PRNGKey(s))) for s in range(40)} == {0, 1}, "near-ties within rtol are ties"
+_big = jnp.array([3.0e5, 3.0e5 * (1 - 5e-7), 1.0], jnp.float32)
+assert {int(_pick(_big, jax.random.PRNGKey(s))) for s in range(40)} == {0, 1}, "the tolerance is relative"
+_gap = jnp.array([1.0, 1.0 - 1e-4, 0.3], jnp.float32)  # not a tie
+assert {int(_pick(_gap, jax.random.PRNGKey(s))) for s in range(40)} == {0}, "only entries within rtol tie"
+_k = jax.random.PRNGKey(7)
+assert int(_pick(_near, _k)) == int(_pick(_near, _k))
+### END HIDDEN TESTS
+
+# %% nbgrader={"grade": true, "grade_id": "test_norms", "locked": true, "points": 1, "schema_version": 3, "solution": false, "task": false}
 G3 = jnp.array([[3.0, 4.0, 0.0, 0.0],
                 [0.0, 0.0, 1.0, 1.0],
                 [-6.0, 0.0, 0.0, 8.0]])
 ids = jnp.array([0, 0, 1, 1])
 np.testing.assert_allclose(candidate_norms(G3, ids, 2), [[5, 0], [0, np.sqrt(2)], [6, 8]], rtol=1e-6)
+
+# %% nbgrader={"grade": true, "grade_id": "test_norms_hidden", "locked": true, "points": 1, "schema_version": 3, "solution": false, "task": false}
+# hidden: random gradients and groups against a reference
 ### BEGIN HIDDEN TESTS
 from aicon_lite.core.select import group_norms
 _rng = np.random.default_rng(1)
@@ -94,10 +126,12 @@ for _ in range(5):
     np.testing.assert_allclose(candidate_norms(_g, _ids, 3), _ref, rtol=1e-5, atol=1e-6)
 ### END HIDDEN TESTS
 
-# %% nbgrader={"grade": true, "grade_id": "test_steepest", "locked": true, "points": 3, "schema_version": 3, "solution": false, "task": false}
-key = jax.random.PRNGKey(0)
+# %% nbgrader={"grade": true, "grade_id": "test_steepest", "locked": true, "points": 1, "schema_version": 3, "solution": false, "task": false}
 assert tuple(map(int, steepest(G3, jnp.array([True, True, True]), ids, 2, key))) == (2, 1)
 assert tuple(map(int, steepest(G3, jnp.array([True, True, False]), ids, 2, key))) == (0, 0)
+
+# %% nbgrader={"grade": true, "grade_id": "test_steepest_hidden", "locked": true, "points": 2, "schema_version": 3, "solution": false, "task": false}
+# hidden: random cases against the library's selection (eq. 4)
 ### BEGIN HIDDEN TESTS
 from aicon_lite.core.select import STEEPEST, select
 _rng = np.random.default_rng(2)
@@ -110,11 +144,14 @@ for _k in range(10):
     assert tuple(map(int, steepest(_g, _en, _ids, 3, jax.random.PRNGKey(_k)))) == (int(_p), int(_grp))
 ### END HIDDEN TESTS
 
-# %% nbgrader={"grade": true, "grade_id": "test_ties", "locked": true, "points": 3, "schema_version": 3, "solution": false, "task": false}
+# %% nbgrader={"grade": true, "grade_id": "test_ties", "locked": true, "points": 1, "schema_version": 3, "solution": false, "task": false}
 tied = jnp.array([[1.0, 0.0], [0.0, 1.0], [0.5, 0.0]])  # paths 0 and 1 tie
 picks = [tuple(map(int, steepest(tied, jnp.ones(3, bool), jnp.array([0, 0]), 1, jax.random.PRNGKey(s))))
          for s in range(30)]
 assert set(picks) == {(0, 0), (1, 0)}, "ties must be broken at random among the tied candidates only"
+
+# %% nbgrader={"grade": true, "grade_id": "test_ties_hidden", "locked": true, "points": 2, "schema_version": 3, "solution": false, "task": false}
+# hidden: same key, same pick; five-way ties; disabled paths never win; near-ties of computed norms
 ### BEGIN HIDDEN TESTS
 _k = jax.random.PRNGKey(123)
 assert steepest(tied, jnp.ones(3, bool), jnp.array([0, 0]), 1, _k) == steepest(tied, jnp.ones(3, bool), jnp.array([0, 0]), 1, _k)
@@ -124,12 +161,18 @@ assert _seen == {0, 1, 2, 3, 4}
 _seen = {int(steepest(_five, jnp.array([True, False, True, False, True]), jnp.array([0]), 1,
                       jax.random.PRNGKey(s))[0]) for s in range(60)}
 assert _seen == {0, 2, 4}, "disabled paths must never be chosen"
+_g = jnp.array([[0.6, 0.8], [1.0 - 1e-7, 0.0], [0.1, 0.1]], jnp.float32)  # norms 1.0 and 0.9999999: a tie
+_seen = {int(steepest(_g, jnp.ones(3, bool), jnp.array([0, 0]), 1, jax.random.PRNGKey(s))[0]) for s in range(40)}
+assert _seen == {0, 1}, "norms equal up to rounding must tie"
 ### END HIDDEN TESTS
 
-# %% nbgrader={"grade": true, "grade_id": "test_sum", "locked": true, "points": 2, "schema_version": 3, "solution": false, "task": false}
+# %% nbgrader={"grade": true, "grade_id": "test_sum", "locked": true, "points": 1, "schema_version": 3, "solution": false, "task": false}
 d, g = sum_ablation(G3, jnp.array([True, True, True]), ids, 2, key)
 assert int(g) == 1
 np.testing.assert_allclose(d, [0.0, 0.0, 1.0, 9.0])
+
+# %% nbgrader={"grade": true, "grade_id": "test_sum_hidden", "locked": true, "points": 2, "schema_version": 3, "solution": false, "task": false}
+# hidden: random cases with disabled paths against the library's sum ablation
 ### BEGIN HIDDEN TESTS
 from aicon_lite.core.select import SUM
 _rng = np.random.default_rng(3)
