@@ -345,6 +345,16 @@ print("aim passive:", reason_p, "| the head never turns:", bool(np.all(log_p["ga
 # `known` barely above zero (the target is far outside the view) the hand creeps.
 # The passive run changes only the decisions; the world (`net.tick`) is the same.
 #
+# ## The paper's equations in this notebook
+#
+# | paper | here |
+# |---|---|
+# | eq. (1), a component `x_t = f(x_{t−1}; c…)` | `net.component(name, f, inputs=(prev(name), …))` |
+# | eq. (2), an (active) interconnection | `net.connection(name, c, inputs=…, regime=(…))` |
+# | the set of path gradients `𝔾(g, a)` | `net.paths`, `net.decide(…).grads` |
+# | eq. (4), the steepest candidate | `net.decide(…).selection` |
+# | eq. (3), `a ← a − k ∇*g` | `descend(a, grad, gain, max_step)` |
+#
 # ## Exercises
 #
 # 1. **The nominal action.** Rebuild the network with `nominal=None` for `v` (so the

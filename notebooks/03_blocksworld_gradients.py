@@ -38,7 +38,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from aicon_lite.blocksworld.draw import draw_state
-from aicon_lite.blocksworld.explain import (describe, draw_path_network, draw_plan_paths, draw_step_gradients,
+from aicon_lite.blocksworld.explain import (draw_path_network, draw_plan_paths, draw_step_gradients,
                                             step_gradients, trace)
 from aicon_lite.blocksworld.model import clear_of, on_matrix
 from aicon_lite.blocksworld.optimal import optimal_length

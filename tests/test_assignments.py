@@ -128,8 +128,8 @@ def course(tmp_path_factory):
                PATH=os.pathsep.join(d for d in env.get("PATH", "").split(os.pathsep) if Path(d) != BIN),
                PYTHONPATH=str(ROOT) + os.pathsep + env.get("PYTHONPATH", ""))
     assert builder.build(course) == NAMES
+    _nbgrader(course, env, "generate_assignment", "*", "--force")  # one call for all: each start costs seconds
     for name in NAMES:
-        _nbgrader(course, env, "generate_assignment", name, "--force")
         for student, src in (("solution", course / "source"), ("stub", course / "release")):
             dest = course / "submitted" / student / name
             dest.mkdir(parents=True)
@@ -145,7 +145,7 @@ def course(tmp_path_factory):
             dest = course / "submitted" / "wrong" / name
             dest.mkdir(parents=True)
             nbformat.write(nb, dest / f"{name}.ipynb")
-        _nbgrader(course, env, "autograde", name, "--force")
+    _nbgrader(course, env, "autograde", "*", "--force")
     _nbgrader(course, env, "export", "--to", str(tmp / "grades.csv"))
     with open(tmp / "grades.csv") as f:
         grades = {(r["assignment"], r["student_id"]): r for r in csv.DictReader(f)}
