@@ -8,15 +8,21 @@ a toggle re-runs and redraws. :func:`toy_panel` wires it to the toy network of
 :mod:`aicon_lite.core.toy`, :func:`blocksworld_panel` to one Blocks World problem and
 :func:`drawer_panel` to the MuJoCo drawer (plus prior-sigma and pixel-noise sliders).
 
-Widgets need a live front end; under nbval (no front end) the notebook shows
-:meth:`InterconnectionPanel.static` output instead, and tags the widget cell
-``nbval-ignore-output``. The result line carries the CSS class
-``aicon-result`` and the toggles ``aicon-toggle-<connection>`` /
-``aicon-mode`` so that a browser test can find them.
+Widgets need a live front end. :meth:`InterconnectionPanel.show` therefore returns
+a display object that carries two views of the panel: the live widget, and a PNG
+of its first run (the figure with the result line in its title). JupyterLab shows
+the widget; a reader without a widget manager (a static HTML page of the notebook,
+the HTML book, a viewer that does not run JavaScript) sees the figure. The figure
+reaches the widget's output area as data (``Output.outputs``), not as display
+messages, so a kernel client without a front end (nbval, nbclient) records it once,
+in the cell's result. Widget cells are tagged ``nbval-ignore-output``. The result
+line carries the CSS class ``aicon-result`` and the toggles
+``aicon-toggle-<connection>`` / ``aicon-mode`` so that a browser test can find them.
 """
 
 from __future__ import annotations
 
+import base64
 import html
 from typing import Any, Callable, NamedTuple
 
@@ -67,6 +73,7 @@ class InterconnectionPanel:
         self.widget = W.VBox(head + [W.HBox(list(self.toggles.values()) + [self.mode]), self.result, self.out])
         self.last = None
         self.text = ""  # the result line as plain text
+        self.png: bytes | None = None  # the latest run's figure as PNG
         self.busy = False
 
     # -- state ----------------------------------------------------------------
@@ -88,10 +95,9 @@ class InterconnectionPanel:
         self.result.value = f"<span>running {mode}, passive={list(passive)} …</span>"
         try:
             self.last = self._run(mode, passive)
-            with self.out:
-                self.out.clear_output(wait=True)
-                self._show(self._render(self.last))
             self.text = self._summary(self.last)
+            self.png = figure_png(self._render(self.last))
+            self.out.outputs = () if self.png is None else (png_output(self.png, self.text),)
             self.result.value = f"<span>{html.escape(self.text, quote=False)}</span>"
         except Exception as e:  # noqa: BLE001 - shown to the reader, then re-raised
             self.result.value = f"<span style='color:#c00'>error: {html.escape(repr(e))}</span>"
@@ -99,24 +105,58 @@ class InterconnectionPanel:
         finally:
             self.busy = False
 
-    @staticmethod
-    def _show(fig) -> None:
-        from IPython.display import display
-
-        if fig is not None:
-            display(fig)
-            plt.close(fig)
-
-    def show(self):
-        """Run once and return the widget (display it as a cell's last expression)."""
+    def show(self) -> "PanelView":
+        """Run once and return the panel for display (a cell's last expression): the live widget, and
+        the first run's figure for a reader without a widget manager."""
         self.update()
-        return self.widget
+        return PanelView(self.widget, self.png, self.text)
 
     def static(self, mode: str = "steepest", passive: tuple = ()):
         """The same run and figure without widgets (what nbval and a static HTML export see)."""
         res = self._run(mode, tuple(passive))
         print(self._summary(res))
         return self._render(res)
+
+
+def figure_png(fig) -> bytes | None:
+    """A matplotlib figure as PNG bytes, drawn as the inline backend draws it; the figure is closed."""
+    if fig is None:
+        return None
+    from IPython.core.pylabtools import print_figure
+
+    try:
+        return print_figure(fig, "png")
+    finally:
+        plt.close(fig)
+
+
+def png_output(png: bytes, text: str = "") -> dict:
+    """A display_data output (nbformat) of a PNG with ``text`` as its plain-text form."""
+    return {"output_type": "display_data", "metadata": {},
+            "data": {"image/png": base64.b64encode(png).decode("ascii"), "text/plain": text or "<figure>"}}
+
+
+class PanelView:
+    """What :meth:`InterconnectionPanel.show` returns: one output with two views of the panel.
+
+    Its MIME bundle holds the widget's view (JupyterLab's widget manager renders it
+    live) and the first run's figure as ``image/png``, with the result line as
+    ``text/plain``. A front end picks the richest view it can render, so a page
+    without a widget manager shows the figure instead of an empty box.
+    """
+
+    def __init__(self, widget, png: bytes | None, text: str):
+        self.widget, self.png, self.text = widget, png, text
+
+    def _repr_mimebundle_(self, include=None, exclude=None):
+        data = dict(self.widget._repr_mimebundle_(include=include, exclude=exclude) or {})
+        if self.png is not None:
+            data["image/png"] = base64.b64encode(self.png).decode("ascii")
+        data["text/plain"] = self.text
+        return data
+
+    def __repr__(self) -> str:
+        return self.text
 
 
 # -- the toy network ------------------------------------------------------------

@@ -101,15 +101,39 @@ def stable_ids(nb, old=None):
     return nb
 
 
-def build(py: Path, timeout: int = 600) -> float:
+def unattended_env(base: dict | None = None) -> dict:
+    """The environment of a notebook kernel that nobody watches (the build, nbval, the book).
+
+    Fast mode unless ``AICON_FAST`` says otherwise; no ``MPLBACKEND`` (the inline backend must
+    draw figures into the outputs); this checkout first on ``PYTHONPATH``; and tqdm's progress
+    bars off (``TQDM_DISABLE``): they are written to stderr, and in a recorded run they are
+    noise, not progress."""
+    env = dict(os.environ if base is None else base)
+    env.setdefault("AICON_FAST", "1")
+    env.pop("MPLBACKEND", None)
+    env["PYTHONPATH"] = str(HERE.parent) + os.pathsep + env.get("PYTHONPATH", "")
+    env.setdefault("TQDM_DISABLE", "1")
+    return env
+
+
+def execute(nb, cwd: Path = HERE, timeout: int = 600, env: dict | None = None) -> float:
+    """Run every cell of ``nb`` in place from a fresh ``python3`` kernel started in ``cwd``
+    with :func:`unattended_env` (or ``env``); returns the seconds it took. A cell error raises
+    ``nbclient.exceptions.CellExecutionError`` naming the cell."""
     from nbclient import NotebookClient
 
-    nb = jupytext.read(py)
     nb.metadata["kernelspec"] = {"display_name": "Python 3 (ipykernel)", "language": "python", "name": "python3"}
-    os.environ["AICON_FAST"] = "1"
     t = time.perf_counter()
-    NotebookClient(nb, timeout=timeout, kernel_name="python3", resources={"metadata": {"path": str(py.parent)}}).execute()
-    dt = time.perf_counter() - t
+    NotebookClient(nb, timeout=timeout, kernel_name="python3", resources={"metadata": {"path": str(cwd)}}).execute(
+        env=unattended_env() if env is None else env)
+    return time.perf_counter() - t
+
+
+def build(py: Path, timeout: int = 600) -> float:
+    nb = jupytext.read(py)
+    env = unattended_env()
+    env["AICON_FAST"] = "1"
+    dt = execute(nb, py.parent, timeout, env)
     out = py.with_suffix(".ipynb")
     old = nbformat.read(out, as_version=4) if out.exists() else None
     nbformat.write(stable_ids(strip(nb), old), out)

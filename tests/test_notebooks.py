@@ -1,16 +1,15 @@
-"""The notebook series: every built notebook passes nbval (lax mode, checked cells), pairs agree.
+"""The notebook series: every built notebook passes nbval (lax mode, checked cells), pairs agree,
+and no cell of an executed notebook writes to stderr or fails.
 
 Each ``notebooks/NN_*.ipynb`` runs in its own ``python -m pytest --nbval-lax`` subprocess
 from a fresh kernel of this environment, in fast mode unless ``AICON_FAST`` says
 otherwise, with the sanitizer ``notebooks/nbval_sanitize.cfg``. Cells tagged
-``nbval-check-output`` are compared with the outputs committed in the .ipynb.
+``nbval-check-output`` are compared with the outputs committed in the .ipynb. The run
+is the session's ``notebook_runs`` fixture (``tests/conftest.py``): its executed copy
+is what the stderr check reads and what the HTML book renders.
 """
 
 import importlib.util
-import os
-import subprocess
-import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -30,12 +29,18 @@ build = _build()
 SERIES = [p.with_suffix(".ipynb") for p in build.series()]
 
 
+#: Notebooks known to write to stderr today, with the cause; each is an expected failure
+#: (strict: once the notebook is clean, the test fails until its entry is removed here).
+KNOWN_STDERR = {
+    "07_drawer_run": "RuntimeWarning 'os.fork() was called ... JAX is multithreaded' when the episode video "
+                     "starts ffmpeg (imageio-ffmpeg starts it with preexec_fn=os.setpgrp, which runs JAX's "
+                     "at-fork hook)",
+}
+
+
 def nbval_env():
-    env = dict(os.environ)
-    env.setdefault("AICON_FAST", "1")
-    env.pop("MPLBACKEND", None)  # the inline backend must draw figures in the kernel
-    env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
-    return env
+    """The environment of the nbval kernels (``notebooks/build.py unattended_env``)."""
+    return build.unattended_env()
 
 
 def test_series_is_not_empty_and_pairs_agree():
@@ -86,16 +91,59 @@ def test_placeholders_are_marked():
 
 
 @pytest.mark.parametrize("nb", SERIES, ids=[p.stem for p in SERIES])
-def test_notebook_nbval(nb, tmp_path):
-    cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "--nbval-lax", "--nbval-current-env",
-           "--nbval-sanitize-with", str(NB / "nbval_sanitize.cfg"), "--nbval-cell-timeout=300",
-           "--rootdir", str(ROOT), str(nb)]
-    t = time.perf_counter()
-    r = subprocess.run(cmd, cwd=ROOT, env=nbval_env(), capture_output=True, text=True, timeout=900)
-    dt = time.perf_counter() - t
-    print(f"{nb.name}: nbval {dt:.1f} s (AICON_FAST={nbval_env()['AICON_FAST']})")
+def test_notebook_nbval(nb, notebook_runs):
+    r = notebook_runs.run(nb)
     assert r.returncode == 0, f"nbval failed for {nb.name}:\n{r.stdout[-6000:]}\n{r.stderr[-3000:]}"
     assert " passed" in r.stdout and "failed" not in r.stdout, r.stdout[-3000:]
+
+
+def stderr_and_errors(nb) -> list[str]:
+    """Every output of an executed notebook that is a stderr stream or an error, as 'cell k: text'."""
+    found, k = [], 0
+    for cell in nb.cells:
+        if cell.cell_type != "code":
+            continue
+        k += 1
+        for o in cell.get("outputs", []):
+            if o.get("output_type") == "error":
+                found.append(f"cell {k}: {o['ename']}: {o['evalue']}")
+            elif o.get("output_type") == "stream" and o.get("name") == "stderr":
+                found.append(f"cell {k}: stderr: {o['text'].strip()[:500]}")
+    return found
+
+
+def _stderr_params():
+    for p in SERIES:
+        marks = [pytest.mark.xfail(strict=True, reason=KNOWN_STDERR[p.stem])] if p.stem in KNOWN_STDERR else []
+        yield pytest.param(p, id=p.stem, marks=marks)
+
+
+@pytest.mark.parametrize("nb", list(_stderr_params()))
+def test_notebook_writes_no_warnings_or_errors(nb, notebook_runs):
+    """No cell of the nbval-executed notebook wrote to stderr (a warning, a progress bar) or failed."""
+    import nbformat
+
+    r = notebook_runs.run(nb)
+    assert r.executed is not None, f"nbval wrote no executed copy of {nb.name}:\n{r.stdout[-3000:]}"
+    executed = nbformat.read(r.executed, as_version=4)
+    assert not executed.metadata["aicon_record"]["unrun"], f"cells that did not run: {executed.metadata}"
+    found = stderr_and_errors(executed)
+    assert not found, f"{nb.name} writes to stderr or fails:\n" + "\n".join(found)
+
+
+def test_stderr_check_finds_warnings_and_errors():
+    """The check above against hand-made outputs: stderr and errors are found, stdout and figures are not."""
+    import nbformat
+
+    v4 = nbformat.v4
+    cells = [v4.new_markdown_cell("# t"), v4.new_code_cell("print(1)"), v4.new_code_cell("warn"),
+             v4.new_code_cell("1/0")]
+    cells[1].outputs = [v4.new_output("stream", name="stdout", text="1\n"),
+                        v4.new_output("display_data", data={"image/png": "iVBORw0KGgo=", "text/plain": "<Figure>"})]
+    cells[2].outputs = [v4.new_output("stream", name="stderr", text="x.py:3: RuntimeWarning: careful\n")]
+    cells[3].outputs = [v4.new_output("error", ename="ZeroDivisionError", evalue="division by zero", traceback=[])]
+    assert stderr_and_errors(v4.new_notebook(cells=cells)) == [
+        "cell 2: stderr: x.py:3: RuntimeWarning: careful", "cell 3: ZeroDivisionError: division by zero"]
 
 
 def test_toy_panel_reruns_on_every_toggle():

@@ -24,7 +24,7 @@ tall (the paper's fig. 2a reads ``dc(R)/do(B, R)`` for a block B two above R).
 
 Eq. (7)'s stack gradient is the path ``a_stack → on ⇒ on → g`` and eq. (8)'s
 unstack gradient the path ``a_unstack → on → above → clear ⇒ on → g``, both
-from :meth:`aicon_lite.core.Compiled.decide`, unrolled over two ticks. In the
+from :meth:`aicon_lite.core.paths.Compiled.decide`, unrolled over two ticks. In the
 second tick the actions take *nominal* values conditioned on the state (the
 stack term only for pairs not yet stacked, the unstack term only for stacked
 pairs), as the authors do: at ``a_stack = a_unstack = 1`` the unstack path

@@ -312,7 +312,7 @@ def optimal_plan(under, goal) -> list[tuple[int, int]]:
 
 
 def optimal_length(under, goal) -> int:
-    """Optimal plan length = #misplaced + |minimum FVS of the deadlock graph|."""
+    """Optimal plan length = #misplaced + the size of a minimum FVS of the deadlock graph."""
     mis, _ = targets(under, goal)
     return int(mis.sum()) + len(min_feedback_vertex_set(deadlock_graph(under, goal)))
 

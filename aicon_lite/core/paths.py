@@ -60,7 +60,7 @@ class PathInfo(NamedTuple):
 
 
 class PathGradients(NamedTuple):
-    """Every path's gradient (dict action -> Float[P, *shape]) and the tick's selection."""
+    """Every path's gradient (dict action -> ``Float[P, *shape]``) and the tick's selection."""
 
     grads: dict
     total: dict
@@ -239,7 +239,7 @@ class Compiled:
         return self._tick(state, action, sensed, jnp.asarray(self.flags(passive)))
 
     def gradients_pure(self, state, action, sensed, flags):
-        """Every path's gradient, dict action -> Float[P, *shape] (pure; for use inside a caller's jit)."""
+        """Every path's gradient, dict action -> ``Float[P, *shape]`` (pure; for use inside a caller's jit)."""
         masks = jnp.asarray(self.masks)
 
         def goal_of(a, m):
