@@ -104,6 +104,7 @@ def executed(py: Path, tools, executed_dir: Path | None, cache: Path) -> tuple[o
     env = tools.unattended_env()
     env["AICON_FAST"] = "1"
     dt = tools.execute(nb, NOTEBOOKS, timeout=900, env=env)
+    nb.metadata["aicon_record"] = {"executor": "nbclient", "unrun": [], "seconds": round(dt, 1)}
     cache.mkdir(parents=True, exist_ok=True)
     nbformat.write(nb, out)
     stamp.write_text(key)

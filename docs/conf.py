@@ -62,7 +62,7 @@ nb_mime_priority_overrides = [("html", "application/vnd.jupyter.widget-view+json
 
 # -- API reference -----------------------------------------------------------------
 autosummary_generate = True
-autodoc_default_options = {"members": True, "member-order": "bysource"}
+autodoc_default_options = {"members": True, "undoc-members": True, "member-order": "bysource"}
 autodoc_typehints = "signature"
 autodoc_preserve_defaults = True
 napoleon_google_docstring = True
@@ -93,5 +93,5 @@ html_theme_options = {
     "use_download_button": True,
     "use_fullscreen_button": False,
 }
-html_last_updated_fmt = ""
+html_last_updated_fmt = None  # no build date: the same sources give the same pages
 html_show_sourcelink = False

@@ -4,10 +4,11 @@ nbval runs every code cell of a notebook in one kernel and keeps what the kernel
 sent back (``IPyNbCell.test_outputs``), but it writes nothing. With this plugin
 (``-p nbval_record`` and ``AICON_NBVAL_RECORD=DIR``) the session writes
 ``DIR/<notebook>.ipynb`` at its end: the notebook with every cell's outputs from
-this run (a cell that did not run keeps no outputs and is listed in the
-notebook's ``metadata.aicon_record.unrun``). The test suite thus executes every
-notebook once and uses the same outputs for nbval, for the check that no cell
-writes to stderr or fails, and for the HTML book (built with execution off).
+this run. ``metadata.aicon_record`` lists the cells that did not run (``unrun``:
+they keep no outputs) and the cells' run time (``seconds``). The test suite thus
+executes every notebook once and uses the same outputs for nbval, for the check
+that no cell writes to stderr or fails, and for the HTML book (built with
+execution off).
 """
 
 from __future__ import annotations
@@ -20,10 +21,16 @@ import nbformat
 
 ENV = "AICON_NBVAL_RECORD"
 _ITEMS: list = []
+_SECONDS: dict = {}
 
 
 def pytest_collection_modifyitems(session, config, items):
     _ITEMS[:] = [i for i in items if hasattr(i, "test_outputs") and hasattr(i, "cell")]
+
+
+def pytest_runtest_logreport(report):
+    if report.when == "call":
+        _SECONDS[report.nodeid] = _SECONDS.get(report.nodeid, 0.0) + report.duration
 
 
 def pytest_sessionfinish(session, exitstatus):
@@ -51,7 +58,8 @@ def pytest_sessionfinish(session, exitstatus):
             count += 1
             cell.execution_count = count
             cell.outputs = [_output(o, count) for o in outputs]
-        nb.metadata["aicon_record"] = {"executor": "nbval", "unrun": unrun}
+        seconds = sum(_SECONDS.get(i.nodeid, 0.0) for i in items)
+        nb.metadata["aicon_record"] = {"executor": "nbval", "unrun": unrun, "seconds": round(seconds, 1)}
         nbformat.write(nb, Path(out) / Path(str(parent.fspath)).name)
 
 

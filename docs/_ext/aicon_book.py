@@ -40,6 +40,7 @@ MathJax is copied from the ``jupyter-server-mathjax`` wheel into the book's
 from __future__ import annotations
 
 import base64
+import hashlib
 import html
 import importlib
 import json
@@ -132,6 +133,13 @@ def nbcell_role(name, rawtext, text, lineno, inliner, options=None, content=None
     return [ref], []
 
 
+def _same_title(rendered: str, heading: str) -> bool:
+    """Titles equal up to punctuation, spacing and typography (smart quotes, dashes)."""
+    def key(t):
+        return re.sub(r"[\W_]+", " ", t).strip().lower()
+    return key(rendered) == key(heading)
+
+
 def resolve_nbcell_links(app, doctree, docname) -> None:
     """Point each ``nbcell`` link at its notebook page and the section its cell is in."""
     for ref in doctree.findall(nodes.reference):
@@ -143,7 +151,7 @@ def resolve_nbcell_links(app, doctree, docname) -> None:
         anchor = ""
         if title:
             for sec in app.env.get_doctree(doc).findall(nodes.section):
-                if sec.children and " ".join(sec[0].astext().split()) == " ".join(title.split()):
+                if sec.children and _same_title(sec[0].astext(), title):
                     anchor = "#" + sec["ids"][0]
                     break
             else:
@@ -153,7 +161,9 @@ def resolve_nbcell_links(app, doctree, docname) -> None:
 
 # -- directives that write Markdown ---------------------------------------------------------
 class _MarkdownDirective(Directive):
-    """A directive whose output is generated Markdown, parsed in place."""
+    """A directive whose output is generated Markdown, parsed in place (``headings``: it may open sections)."""
+
+    headings = False
 
     def markdown(self) -> list[str]:
         raise NotImplementedError
@@ -164,7 +174,8 @@ class _MarkdownDirective(Directive):
         except (ValueError, FileNotFoundError, KeyError) as e:
             raise self.error(f"{self.name}: {e}") from e
         box = nodes.container(classes=[f"aicon-{self.name}"])
-        self.state.nested_parse(StringList(lines, source=f"<{self.name}>"), self.content_offset, box)
+        self.state.nested_parse(StringList(lines, source=f"<{self.name}>"), self.content_offset, box,
+                                match_titles=self.headings)
         return box.children
 
 
@@ -237,10 +248,12 @@ def _rows(folder: Path) -> list[dict]:
 
 def success_table(rows: list[dict]) -> list[str]:
     """Markdown: one row per condition, one column per controller, success k/N, % and 95% Wilson interval."""
-    from aicon_lite.drawer.experiments import wilson
+    from aicon_lite.drawer.experiments import ABLATION_CONDITIONS, CONDITIONS, wilson
 
     controllers = list(dict.fromkeys(r["controller"] for r in rows))
-    conditions = list(dict.fromkeys(r["condition"] for r in rows))
+    known = [*CONDITIONS, *ABLATION_CONDITIONS]
+    conditions = sorted(dict.fromkeys(r["condition"] for r in rows),
+                        key=lambda c: (known.index(c) if c in known else len(known), c))
     out = ["| condition | " + " | ".join(f"`{c}`" for c in controllers) + " |",
            "|---|" + "---|" * len(controllers)]
     for cond in conditions:
@@ -262,7 +275,9 @@ def _md_escape(text: str) -> str:
 
 
 class DrawerResults(_MarkdownDirective):
-    """Every committed drawer result folder, described by ``docs/reproduction.toml``."""
+    """Every committed drawer result folder, described by ``docs/reproduction.toml``: one section each."""
+
+    headings = True
 
     def markdown(self) -> list[str]:
         env = self.state.document.settings.env
@@ -283,7 +298,7 @@ class DrawerResults(_MarkdownDirective):
             entry = described.get(name, {})
             env.note_dependency(str(folder / "results.json"))
             rows = _rows(folder)
-            lines += [f"## {entry.get('title', name)}", ""]
+            lines += [f"### {entry.get('title', name)}", ""]
             if entry.get("text"):
                 lines += [entry["text"].strip(), ""]
             else:
@@ -326,14 +341,16 @@ class CourseNotebooks(_MarkdownDirective):
     def markdown(self) -> list[str]:
         env = self.state.document.settings.env
         page = Path(env.doc2path(env.docname)).read_text()
-        lines = ["| notebook | title |", "|---|---|"]
+        lines = ["| notebook | title | run time in this build (fast mode) |", "|---|---|---|"]
         lacking = []
         for path in sorted((Path(env.srcdir) / "notebooks").glob("*.ipynb")):
             nb = _notebook(env, path.stem)
             title = next((_heading(c.source) for c in nb.cells if c.cell_type == "markdown" and _heading(c.source)),
                          path.stem)
-            lines.append(f"| {{doc}}`{path.stem} <notebooks/{path.stem}>` | {plain_heading(title)} |")
-            if page.count(path.stem) < 2:  # only the generated row would name it
+            secs = nb.metadata.get("aicon_record", {}).get("seconds")
+            took = f"{secs:.0f} s" if isinstance(secs, (int, float)) else "–"
+            lines.append(f"| {{doc}}`{path.stem} <notebooks/{path.stem}>` | {plain_heading(title)} | {took} |")
+            if path.stem not in page:
                 lacking.append(path.stem)
         if lacking:
             lines += ["", ":::{admonition} No instructor notes yet", ":class: warning",
@@ -452,4 +469,6 @@ def setup(app):
     app.connect("autodoc-process-docstring", relative_references)
     app.connect("doctree-resolved", resolve_nbcell_links)
     app.connect("build-finished", copy_mathjax)
-    return {"version": "1", "parallel_read_safe": True, "parallel_write_safe": True}
+    # any change to this file re-reads every page (Sphinx otherwise keeps the pages it parsed before)
+    env_version = int(hashlib.sha1(Path(__file__).read_bytes()).hexdigest()[:8], 16)
+    return {"version": "1", "env_version": env_version, "parallel_read_safe": True, "parallel_write_safe": True}
