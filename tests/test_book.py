@@ -95,7 +95,12 @@ def _serve(folder: Path):
         def log_message(self, *args):
             pass
 
-    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), functools.partial(Quiet, directory=str(folder)))
+    class Server(http.server.ThreadingHTTPServer):
+        def handle_error(self, request, client_address):
+            if not isinstance(sys.exc_info()[1], ConnectionError):  # the browser left a page mid-transfer
+                super().handle_error(request, client_address)
+
+    server = Server(("127.0.0.1", 0), functools.partial(Quiet, directory=str(folder)))
     threading.Thread(target=server.serve_forever, daemon=True).start()
     return server
 
@@ -249,3 +254,17 @@ def test_widget_only_outputs_are_refused_and_panels_pass():
     assert build.widget_only_outputs(nb) == ["code cell 1 ('slider')"]
     # the live widget's output area holds the same figure as data, not as display messages
     assert panel.out.outputs[0]["data"]["image/png"] == bundle["image/png"]
+
+
+def test_relative_references_read_as_python_reads_them():
+    """``:mod:`.network``` in a drawer docstring means the drawer's network module, not the core's."""
+    tools = _book_tools()
+    lines = ["one tick of the network (:mod:`.network`), see :func:`.step_scale` and :class:`.Nowhere`,",
+             ":func:`aicon_lite.core.select.descend` stays."]
+    tools.relative_references(None, "module", "aicon_lite.drawer.controller", None, {}, lines)
+    assert lines == ["one tick of the network (:mod:`~aicon_lite.drawer.network`), see "
+                     ":func:`~aicon_lite.drawer.controller.step_scale` and :class:`.Nowhere`,",
+                     ":func:`aicon_lite.core.select.descend` stays."]
+    field = ["Alias for field number 3"]
+    tools.relative_references(None, "attribute", "aicon_lite.core.select.Selection.norm", None, {}, field)
+    assert field == []
