@@ -87,6 +87,15 @@ def test_book_has_every_page(book):
     folders = sorted(p.parent.name for p in (ROOT / "data" / "drawer" / "eval").glob("*/results.json"))
     assert folders and all(f"data/drawer/eval/{f}/" in repro for f in folders), folders
     assert repro.count("<table") >= len(folders) + 1  # one per result folder, plus Blocks World
+    # every cell reference points at an existing page and section
+    links = set()
+    for page in book.html.glob("*.html"):
+        links |= set(re.findall(r'class="aicon-nbcell[^"]*" href="([^"]+)"', page.read_text()))
+    assert len(links) > 15, links
+    for href in sorted(links):
+        doc, _, anchor = href.partition("#")
+        target = book.html / doc
+        assert target.exists() and f'id="{anchor}"' in target.read_text(), f"cell reference to nowhere: {href}"
     print(f"{len(expected)} pages: " + ", ".join(expected))
 
 
