@@ -163,7 +163,7 @@ class Network:
         return Spec(tuple(self._q.values()))
 
     def build(self, horizon: int = 1, max_paths: int = 4096, backend: str = "gated") -> Compiled:
-        """Validate the declaration and compile it over ``horizon`` ticks (see :func:`aicon_lite.core.compile`).
+        """Validate the declaration and compile it over ``horizon`` ticks (see :func:`aicon_lite.core.paths.compile`).
 
         backend: how the path gradients are computed, ``"gated"`` (edge gating, for
         any network, also with large quantities) or ``"jacobian"`` (products of local

@@ -39,8 +39,8 @@ BACKENDS = {"gated": GatedGradients, "jacobian": JacobianGradients}
 class PathGradients(NamedTuple):
     """One decision: every path's gradient, their sum over enabled paths, and the selection.
 
-    grads: dict action -> Float[P, *shape] (path p's gradient; zero for paths of other actions);
-    total: dict action -> Float[*shape], the sum over enabled paths;
+    grads: dict action -> ``Float[P, *shape]`` (path p's gradient; zero for paths of other actions);
+    total: dict action -> ``Float[*shape]``, the sum over enabled paths;
     selection: the chosen candidate (:class:`~aicon_lite.core.select.Selection`).
     """
 
@@ -139,7 +139,7 @@ class Compiled(UnrolledNetwork):
 
     # -- path gradients and selection -------------------------------------------
     def gradients_pure(self, state: dict, action: dict, sensed: dict, flags: jax.Array) -> dict:
-        """Every path's gradient, dict action -> Float[P, *shape], with this network's backend.
+        """Every path's gradient, dict action -> ``Float[P, *shape]``, with this network's backend.
 
         Pure, for use inside a caller's own jit; ``flags``: Float[R] regime flags.
         """
@@ -149,7 +149,7 @@ class Compiled(UnrolledNetwork):
                               ) -> PathGradients:
         """Sum, candidate norms and the selection of eq. (4) (or the sum ablation) from per-path gradients.
 
-        grads: dict action -> Float[P, *shape]; enabled: Bool[P]; mode: 0 steepest,
+        grads: dict action -> ``Float[P, *shape]``; enabled: Bool[P]; mode: 0 steepest,
         1 sum; key: PRNG key for exact ties. Pure; shared by both backends.
         """
         en = enabled.astype(jnp.float32)
