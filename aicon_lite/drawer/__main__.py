@@ -155,7 +155,9 @@ def _bench_cmd(a) -> int:
         print(f"AICON drawer network: {r['paths']} paths, horizon 2")
         print(f"  network tick (estimation + all path gradients + selection): {r['ms_network_tick']:.2f} ms"
               f" (median of 5 x {r['ticks']}; best {r['ms_network_tick_min']:.2f} ms)")
-        print(f"  controller step incl. observation adapter:                  {r['ms_controller_step']:.2f} ms")
+        print(f"  baseline: one plain jax.grad of the unrolled goal:          {r['ms_total_gradient']:.2f} ms")
+        print(f"  controller step incl. observation adapter:                  {r['ms_controller_step']:.2f} ms"
+              f" ({r['ms_controller_step'] / r['ms_network_tick']:.2f}x the network tick)")
         print(f"  world step incl. physics, camera render, detector:          {r['ms_world_step_with_camera']:.2f} ms")
         print(f"  closed loop real-time factor:                               {r['real_time_factor']:.1f}x")
     print(format_bench(world))

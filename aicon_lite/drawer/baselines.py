@@ -28,7 +28,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import network as N
+from .aicon.params import DEFAULT as PAR
+from .limits import CAPS, CONTROL_DT
 from .kinematics import rot_exp, rot_log
 
 BASELINES = ("state-space", "belief-space")
@@ -65,7 +66,7 @@ class PlannerController:
 
     name = "planner"
 
-    def __init__(self, seed: int = 0, target: float = N.TARGET_Q):
+    def __init__(self, seed: int = 0, target: float = 0.20):
         self.seed, self.target = seed, float(target)
 
     def path_labels(self) -> list[str]:
@@ -75,7 +76,7 @@ class PlannerController:
         mean, cov, (phi, th), _, q0 = prior
         self.handle = np.asarray(mean, float)
         self.q0 = float(q0)
-        self.axis = np.asarray(N.axis_of(phi, th), float)
+        self.axis = np.array([math.cos(th) * math.cos(phi), math.cos(th) * math.sin(phi), math.sin(th)])
         self.R0 = np.asarray(obs.ee_rot, float)
         self.plan: list = []
         self.k = 0
@@ -86,7 +87,7 @@ class PlannerController:
     # -- plan pieces ---------------------------------------------------------
     def grasp_and_pull(self, pull: float) -> list:
         R = _grasp_rotation(self.R0, self.axis)
-        grasp = self.handle - N.GRASP_OFFSET * self.axis
+        grasp = self.handle - PAR.grasp_offset * self.axis
         return [("move", grasp + PRE * self.axis, R, 0.005), ("move", grasp, R, 0.003),
                 ("hand", 0.0), ("wait", 0.3), ("pull", pull)]
 
@@ -95,7 +96,7 @@ class PlannerController:
 
     # -- execution -----------------------------------------------------------
     def step(self, obs) -> PlanDecision:
-        dt = 0.04
+        dt = CONTROL_DT
         if self.k >= len(self.plan):
             return PlanDecision(np.zeros(6), 0.0, extra={"segment": "done"})
         seg = self.plan[self.k]
@@ -113,7 +114,7 @@ class PlannerController:
             if self.seg_t > 15.0:
                 done = True  # unreachable: go on with the plan
         elif kind == "hand":
-            a_hand = float(np.clip((seg[1] - obs.hand_command) / dt, -N.HAND_RATE, N.HAND_RATE))
+            a_hand = float(np.clip((seg[1] - obs.hand_command) / dt, -CAPS.hand, CAPS.hand))
             done = abs(obs.hand_command - seg[1]) < 1e-3
         elif kind == "wait":
             done = self.seg_t >= seg[1]
@@ -131,11 +132,11 @@ class PlannerController:
             seg[1](obs)
             done = True
         n = np.linalg.norm(a[:3])
-        if n > N.V_MAX:
-            a[:3] *= N.V_MAX / n
+        if n > CAPS.v:
+            a[:3] *= CAPS.v / n
         n = np.linalg.norm(a[3:])
-        if n > N.W_MAX:
-            a[3:] *= N.W_MAX / n
+        if n > CAPS.w:
+            a[3:] *= CAPS.w / n
         self.seg_t += dt
         if done:
             self.k += 1
@@ -202,7 +203,7 @@ class BeliefSpacePlanner(PlannerController):
 
     def _replan_grasp(self, obs) -> None:
         R = _grasp_rotation(self.R0, self.axis)
-        grasp = self.handle - N.GRASP_OFFSET * self.axis
+        grasp = self.handle - PAR.grasp_offset * self.axis
         self.plan += [("move", grasp + PRE * self.axis, R, 0.005), ("move", grasp, R, 0.003),
                       ("hand", 0.0), ("wait", 0.3),
                       ("call", self._mark), ("pull", EXPLORE), ("call", self._explore),
@@ -224,7 +225,7 @@ class BeliefSpacePlanner(PlannerController):
         self.plan.append(("pull", self.target - self.q0 - done))
 
 
-def make_baseline(name: str, seed: int = 0, target: float = N.TARGET_Q):
+def make_baseline(name: str, seed: int = 0, target: float = 0.20):
     if name == "state-space":
         return StateSpacePlanner(seed, target)
     if name == "belief-space":

@@ -23,9 +23,11 @@ import jax
 import mujoco
 import numpy as np
 
-from . import network as N
+import jax.numpy as jnp
+
+from .aicon.adapters import sensed_from_obs
+from .aicon.controller import AiconController, prior_belief
 from .conditions import condition_scenario
-from .controller import AiconController, prior_belief
 from .env import DrawerEnv
 from .scenario import Scenario
 
@@ -89,38 +91,51 @@ def format_bench(r: dict) -> str:
     return "\n".join(lines)
 
 
-def bench_aicon(ticks: int = 200, seed: int = 0) -> dict:
-    """ms per AICON tick (estimation tick + all path gradients + selection), without and with the world."""
+def bench_aicon(ticks: int = 200, seed: int = 0, repeats: int = 5) -> dict:
+    """ms per AICON control tick, with and without the world, next to one plain gradient.
+
+    * ``ms_network_tick``: the compiled control tick alone (estimation, every path gradient,
+      selection, eq. 3 and the checks: one call), on the observations of a recorded run,
+      median over ``repeats`` passes (a shared 2-core machine makes single means jump);
+    * ``ms_controller_step``: the controller's whole step in the closed loop (the observation
+      adapter, the call, the transfer of its small report);
+    * ``ms_total_gradient``: the baseline, ``jax.grad`` of the unrolled goal w.r.t. the action
+      (the one gradient the sum ablation needs, without any path split);
+    * ``ms_world_step_with_camera`` and the closed loop's real-time factor.
+    """
     sc = condition_scenario("nominal")
     env = DrawerEnv(sc, seed=seed)
     obs, info = env.reset(seed, sc)
     ctrl = AiconController()
     ctrl.reset(obs, prior_belief(env.scenario, info))
     ctrl.step(obs)  # compile (or load from the persistent cache)
-    obs_list = []
-    t_world = t_ctrl = 0.0
+    sensed, t_world, t_ctrl = [], 0.0, 0.0
     for _ in range(ticks):
+        sensed.append(sensed_from_obs(obs, ctrl.R0, ctrl.calib, ctrl.target, ctrl.f_rest))
         t0 = time.perf_counter()
         d = ctrl.step(obs)
         t1 = time.perf_counter()
         obs, info = env.step(d.a_ee, d.a_hand)
-        t2 = time.perf_counter()
         t_ctrl += t1 - t0
-        t_world += t2 - t1
-        obs_list.append(obs)
-    # the network alone: estimation tick + decision (one compiled call) on the recorded observations,
-    # blocking on the result
-    # (5 repeats, the median: a shared 2-core machine makes single means jump by 20 %)
-    sensed = [N.sensed_from_obs(o, ctrl.R0, ctrl.calib, f_rest=ctrl.f_rest) for o in obs_list]
-    reps = []
-    for _ in range(5):
+        t_world += time.perf_counter() - t1
+    env.close()
+    dec, state, action, key, steps = ctrl.d, ctrl.state, ctrl.action, ctrl.key, ctrl.steps
+
+    def one_pass(f) -> float:
         t0 = time.perf_counter()
         for s in sensed:
-            _, _, out, _ = ctrl.fd.step(ctrl.state, ctrl.action, s, ctrl.zero, enabled=ctrl.enabled, key=ctrl.key)
-            jax.block_until_ready(out.selection.path)
-        reps.append(time.perf_counter() - t0)
-    env.close()
-    return {"paths": len(ctrl.c.paths), "ticks": ticks, "ms_network_tick": 1e3 * float(np.median(reps)) / ticks,
-            "ms_network_tick_min": 1e3 * min(reps) / ticks,
+            jax.block_until_ready(f(s))
+        return time.perf_counter() - t0
+
+    tick = lambda s: dec.step(state, action, s, ctrl.toggles, True, key, steps)[4]["a"]  # noqa: E731
+    net = dec.net
+    grad = jax.jit(jax.grad(lambda a, st, s: net.unrolled_goal(a, st, s)))
+    zero = {k: jnp.zeros_like(v) for k, v in action.items()}
+    total = lambda s: grad(zero, state, s)  # noqa: E731
+    total(sensed[0])
+    reps = [one_pass(tick) for _ in range(repeats)]
+    base = [one_pass(total) for _ in range(repeats)]
+    return {"paths": len(net.paths), "ticks": ticks, "ms_network_tick": 1e3 * float(np.median(reps)) / ticks,
+            "ms_network_tick_min": 1e3 * min(reps) / ticks, "ms_total_gradient": 1e3 * float(np.median(base)) / ticks,
             "ms_controller_step": 1e3 * t_ctrl / ticks, "ms_world_step_with_camera": 1e3 * t_world / ticks,
             "real_time_factor": env.dt * ticks / (t_ctrl + t_world)}

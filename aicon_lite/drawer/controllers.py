@@ -1,7 +1,7 @@
 """The drawer controllers by name, and what the episode loop asks of a controller.
 
 :data:`REGISTRY` is the one list of controller names: the AICON variants of fig. 6
-(:data:`aicon_lite.drawer.controller.VARIANTS`) and the planner baselines of §V-C
+(:data:`aicon_lite.drawer.aicon.controller.VARIANTS`) and the planner baselines of §V-C
 (:data:`aicon_lite.drawer.baselines.BASELINES`). The command line's choices are generated
 from it, and :func:`make_controller` builds from it; a name not in it is an error.
 
@@ -16,11 +16,11 @@ from typing import Any, Callable, Protocol, runtime_checkable
 import numpy as np
 
 from .baselines import BASELINES, make_baseline
-from .controller import VARIANTS, AiconController
+from .aicon.controller import VARIANTS, AiconController
 
 
 class Decision(Protocol):
-    """One tick's decision (:class:`aicon_lite.drawer.controller.Decision` is one)."""
+    """One tick's decision (:class:`aicon_lite.drawer.aicon.controller.Decision` is one)."""
 
     a_ee: np.ndarray   #: (6,) twist (m/s, rad/s) sent to the world
     a_hand: float      #: 1/s, rate of the hand's opening command
@@ -36,7 +36,7 @@ class Controller(Protocol):
     """What :func:`aicon_lite.drawer.episode.run_episode` calls.
 
     ``reset(obs, prior)`` starts an episode from the first observation and the prior
-    (:func:`aicon_lite.drawer.controller.prior_belief`: handle mean and covariance, axis
+    (:func:`aicon_lite.drawer.aicon.controller.prior_belief`: handle mean and covariance, axis
     angles and covariance, believed opening); ``step(obs)`` returns the tick's
     :class:`Decision`; ``path_labels()`` names the paths that ``Decision.path`` indexes.
     """

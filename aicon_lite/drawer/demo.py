@@ -44,7 +44,7 @@ def demo(out_dir: Path, condition: str = "nominal", seed: int = 0, time_limit: f
 
     from .. import fast_mode
     from ..core.draw import draw_network
-    from .controller import decider
+    from .aicon.network import build
     from .experiments import condition as get_condition, run_episode
 
     out = Path(out_dir)
@@ -54,7 +54,7 @@ def demo(out_dir: Path, condition: str = "nominal", seed: int = 0, time_limit: f
     log = run_episode("aicon", sc, seed, video=str(out / "drawer_aicon.mp4"), time_limit=time_limit,
                       target=target, render_every=6 if fast_mode() else 3)
     wall = time.perf_counter() - t0
-    c, _ = decider()
+    c = build()
     paths = [int(t["path"]) for t in log.ticks if t.get("path") is not None and t["path"] >= 0]
     counts = np.bincount(paths, minlength=len(c.paths)) if paths else np.zeros(len(c.paths), int)
 

@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 
-from .controller import prior_belief
+from .aicon.controller import prior_belief
 from .controllers import Controller, make_controller
 from .env import DrawerEnv
 from .render import VideoWriter, side_by_side

@@ -20,6 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .limits import CAPS
+
 TARGET = 0.20
 SUCCESS_TOL = 0.02
 SETTLE = 1.0
@@ -59,11 +61,10 @@ def motion_metrics(t, ee_pos, a_ee, a_hand=None, path=None) -> dict:
         if a.shape[1] >= 6:
             out["jerk_rms_ang"] = rms(a[:, 3:6])
         if a_hand is not None:
-            from .network import HAND_RATE, V_MAX, W_MAX
             h = np.asarray(a_hand, float).reshape(-1, 1)
             out["jerk_rms_hand"] = rms(h)
             if "jerk_rms_ang" in out:
-                out["jerk_action"] = rms(np.hstack([v / V_MAX, a[:, 3:6] / W_MAX, h / HAND_RATE]))
+                out["jerk_action"] = rms(np.hstack([v / CAPS.v, a[:, 3:6] / CAPS.w, h / CAPS.hand]))
         if a_hand is not None and path is not None:
             js = jerk_sources(t, a_ee, a_hand, path)
             out.update(jerk_share_hand=js["share_hand_switch"], jerk_share_path=js["share_path_switch"],
@@ -80,8 +81,7 @@ def hand_moving(a_hand, hand_min: float | None = None) -> np.ndarray:
     """Per tick: does the hand move? ``|a_hand|`` (1/s) at ``hand_min`` or more, by default 10 %
     of the hand's rate cap (so that the sum's slow chatter of the hand does not count)."""
     if hand_min is None:
-        from .network import HAND_RATE
-        hand_min = 0.1 * HAND_RATE
+        hand_min = 0.1 * CAPS.hand
     return np.abs(np.asarray(a_hand, float).ravel()) >= hand_min
 
 
