@@ -107,7 +107,8 @@ def run_episode(controller: str | Controller, scenario: Scenario, seed: int = 0,
             env.close()
     log.t_end = float(obs.t)
     log.final_q = float(info.drawer_q)
-    log.success = bool(abs(info.drawer_q - target) <= SUCCESS_TOL)
+    # a controller that gave up (a diverging estimator) has failed, wherever the drawer ended
+    log.success = bool(stop is not Stop.CONTROLLER and abs(info.drawer_q - target) <= SUCCESS_TOL)
     log.stop = stop.value
     log.reason = reason if log.success else f"failed: {reason} (true q = {info.drawer_q:.3f} m)"
     log.meta = {"wall_s": time.perf_counter() - t0, "dt": env.dt, "target": target, "time_limit": limit,

@@ -14,8 +14,10 @@ from ..kinematics import rot_log
 from .geometry import CALIB_SIZE
 from .params import DEFAULT, DrawerParams
 
-HAND_BAR = (0.012, 0.030)   #: m, finger opening that says "closed on the bar" (diameter 22 mm; pinched ~14 mm)
-STOP_MARGIN = (0.004, 0.0007)  #: m: the fingers stopped this far above the command says "held", and its softness
+HAND_BAR = (0.014, 0.025)   #: m, finger opening that says "closed on the bar" (diameter 22 mm; pinched near the
+                            #: fingertips ~14 mm; wider: the bar is caught off the pads)
+STOP_MARGIN = (0.010, 0.002)  #: m: fingers held this far wider than commanded grip firmly (the servo's force
+                              #: grows with the margin: ~40 N at 10 mm), and the softness of that switch
 CONTACT_N = (30.0, 3.0)     #: N: wrist force change (vs. at rest) that says "blocked", and its softness
 
 
@@ -33,10 +35,12 @@ def calib_vector(R0: np.ndarray, camera) -> np.ndarray:
 
 
 def grasp_evidence(obs, par: DrawerParams = DEFAULT) -> float:
-    """Hand evidence of a grasp: the fingers are held open by something of the bar's width.
+    """Hand evidence of a firm grasp: the fingers are held open by something of the bar's width.
 
     The measured opening is well above the commanded one (the fingers were stopped; a hand
-    closed on nothing reads about 0) and about the bar's diameter.
+    closed on nothing reads about 0) by enough for a firm grip (the gripper is a position
+    servo: its squeeze grows with that margin; a light squeeze lets a stiff drawer slide
+    the bar out along the pads), and about the bar's diameter.
     """
     o = obs.gripper_opening
     m, soft = STOP_MARGIN

@@ -256,7 +256,8 @@ def handle(x_prev: Array, P_prev: Array, x_kin_prev: Array, a_ee: Array, x_ee_: 
         Re = _camera_noise(jnp.zeros(2), jnp.zeros(2), 1.0, f, depth, par)
         g = E.robust_update(g, z_end, end, Re, jnp.abs(end_side), estimating, par.outlier_prior, par.outlier_std,
                             par.iekf_iters)
-    return g.mean, E.floor_diag(g.cov, par.sig_min)
+    floor = E.floor_eig if estimating else E.floor_diag
+    return g.mean, floor(g.cov, par.sig_min)
 
 
 # ----------------------------------------------------------------- the kinematic joint
@@ -301,7 +302,7 @@ def kin(k_prev: Array, P_prev: Array, a_ee: Array, x_drawer_prev: Array, Sigma_d
     k, P = E.robust_fuse_increment(Gaussian(k, P), handle_of, gain, di, x_drawer_, Sigma_drawer, wide,
                                    par.outlier_prior)
     k = k - P[:, 2] * jnp.minimum(k[2], 0.0) / P[2, 2]
-    return k, E.floor_diag(P, par.sig_min)
+    return k, E.floor_eig(P, par.sig_min)
 
 
 # ----------------------------------------------------------------- goal and nominal action

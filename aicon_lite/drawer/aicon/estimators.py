@@ -42,8 +42,15 @@ def symmetrize(P: Array) -> Array:
 
 
 def floor_diag(P: Array, var_min: float) -> Array:
-    """``P`` with every variance raised to at least ``var_min`` (keeps inverses well conditioned)."""
+    """``P`` with every variance raised to at least ``var_min`` (differentiable; for decisions)."""
     return P + jnp.diag(jax.nn.relu(var_min - jnp.diag(P)))
+
+
+def floor_eig(P: Array, var_min: float) -> Array:
+    """``P`` with every eigenvalue raised to at least ``var_min`` (estimation ticks): a covariance
+    that a sequence of updates made (nearly) singular in some direction stays invertible."""
+    w, V = jnp.linalg.eigh(symmetrize(P))
+    return symmetrize((V * jnp.maximum(w, var_min)) @ V.T)
 
 
 def iekf_update(g: Gaussian, z: Array, h: Callable[[Array], Array], R: Array, weight, estimating: bool = True,
