@@ -6,7 +6,9 @@ a ``render(result)`` function that draws into the panel's output area, plus a
 ``summary(result)`` that turns a result into one line of text. Every change of
 a toggle re-runs and redraws. :func:`toy_panel` wires it to the toy network of
 :mod:`aicon_lite.core.toy`, :func:`blocksworld_panel` to one Blocks World problem and
-:func:`drawer_panel` to the MuJoCo drawer (plus prior-sigma and pixel-noise sliders).
+:func:`drawer_panel` to the MuJoCo drawer (plus the step adaptation, the perception, and
+prior-sigma and pixel-noise sliders). The drawer's modules import MuJoCo, so the drawer
+helpers import them when called: the toy and Blocks World panels do not need it.
 
 Widgets need a live front end. :meth:`InterconnectionPanel.show` therefore returns
 a display object that carries two views of the panel: the live widget, and a PNG
@@ -46,15 +48,21 @@ class InterconnectionPanel:
 
     run(mode: str, passive: tuple[str, ...]) -> result; render(result) draws with
     matplotlib (figures are displayed into the output area and closed);
-    summary(result) -> one line of text shown above the figure.
+    summary(result) -> one line of text shown above the figure; connections: the
+    interconnections that get a toggle (default: every active one, in order).
     """
 
     def __init__(self, compiled, run: Callable[[str, tuple], Any], render: Callable[[Any], Any],
-                 summary: Callable[[Any], str], title: str = ""):
+                 summary: Callable[[Any], str], title: str = "", connections=None):
         import ipywidgets as W
 
         self.compiled, self._run, self._render, self._summary = compiled, run, render, summary
-        self.connections = active_interconnections(compiled)
+        known = active_interconnections(compiled)
+        if connections is not None:
+            bad = [c for c in connections if c not in known]
+            if bad:
+                raise ValueError(f"{bad} are not active interconnections of this network; active ones: {known}")
+        self.connections = known if connections is None else list(connections)
         self.toggles = {}
         for c in self.connections:
             t = W.ToggleButton(value=True, description=f"{c}: active", tooltip=f"make {c!r} passive",
@@ -311,6 +319,8 @@ def blocksworld_panel(initial, goal, names=None, max_frames: int = 10, title: st
 # -- the drawer ---------------------------------------------------------------------
 #: direction of the prior's mean offset in :func:`drawer_scenario` (the uncertain scenario's, per sigma)
 PRIOR_OFFSET_DIR = (0.8, -0.6, 0.4)
+#: the detector's two modes (the scenario's ``perception``): the bar's visible end too, or the centroid only
+PERCEPTIONS = ("segment", "bearing")
 
 
 def drawer_time_limit() -> float:
@@ -318,24 +328,33 @@ def drawer_time_limit() -> float:
     return 15.0 if fast_mode() else 30.0
 
 
-def drawer_scenario(condition: str = "nominal", prior_sigma: float | None = None, pixel_std: float | None = None):
-    """(Scenario, target) of a named condition with the handle prior and/or the pixel noise replaced.
+def drawer_scenario(condition: str = "nominal", prior_sigma: float | None = None, pixel_std: float | None = None,
+                    perception: str | None = None):
+    """(Scenario, target) of a named condition with the handle prior, the pixel noise and/or the perception replaced.
 
     ``prior_sigma`` (m): handle prior covariance ``diag(s², s², (s/2)²)`` with the mean one
     sigma off along :data:`PRIOR_OFFSET_DIR` (``s = 0.1`` is the *uncertain* scenario's prior,
-    ``s = 0.01`` about the nominal one); ``pixel_std`` (px): noise on the detector's centroid.
+    ``s = 0.01`` about the nominal one); ``pixel_std`` (px): noise on the detector's centroid;
+    ``perception``: one of :data:`PERCEPTIONS`.
     """
     from dataclasses import replace
 
-    from .drawer.experiments import condition as get_condition
+    # the drawer imports MuJoCo: only a drawer panel needs it, not the toy or Blocks World ones
+    from .drawer.conditions import condition as get_condition
 
     sc, target = get_condition(condition)
     if prior_sigma is not None:
         s = float(prior_sigma)
+        if not s > 0:
+            raise ValueError(f"prior_sigma must be > 0 m, got {prior_sigma}")
         sc = sc.replace(prior=replace(sc.prior, handle_offset=tuple(s * x for x in PRIOR_OFFSET_DIR),
                                       handle_cov=((s * s, 0.0, 0.0), (0.0, s * s, 0.0), (0.0, 0.0, s * s / 4))))
     if pixel_std is not None:
         sc = sc.replace(noise=replace(sc.noise, pixel_std=float(pixel_std)))
+    if perception is not None:
+        if perception not in PERCEPTIONS:
+            raise ValueError(f"perception must be one of {PERCEPTIONS}, got {perception!r}")
+        sc = sc.replace(perception=perception)
     return sc, target
 
 
@@ -347,50 +366,61 @@ class DrawerRun(NamedTuple):
     pixel_std: float
     log: Any
     step_adapt: bool = True
+    perception: str = "segment"
 
 
 def drawer_summary(run: DrawerRun) -> str:
     """One line: settings, outcome, time, the action's jerk (in units of its caps, see
     :func:`~aicon_lite.drawer.runlog.motion_metrics`) and the share of ticks each
     sub-behaviour's path won."""
-    from .drawer.explain import behaviour_shares
+    from .drawer.aicon.behaviours import behaviour_shares  # the drawer imports MuJoCo (see drawer_scenario)
 
     log = run.log
     shares = ", ".join(f"{b} {v:.0%}" for b, v in behaviour_shares(log).items())
     ok = "opened" if log.success else "FAILED"
     steps = "" if run.step_adapt else ", plain steps"
     jerk = log.meta.get("motion", {}).get("jerk_action", float("nan"))
-    return (f"{run.mode}, passive={list(run.passive)}{steps}, prior σ = {run.prior_sigma * 100:.0f} cm, pixel noise "
-            f"{run.pixel_std:.1f} px: {ok}, q = {log.final_q * 100:.1f} cm at t = {log.t_end:.1f} s, action jerk "
-            f"{jerk:.0f} caps/s² | winning paths: {shares}")
+    return (f"{run.mode}, passive={list(run.passive)}{steps}, {run.perception} perception, prior σ = "
+            f"{run.prior_sigma * 100:.0f} cm, pixel noise {run.pixel_std:.1f} px: {ok}, q = {log.final_q * 100:.1f} cm "
+            f"at t = {log.t_end:.1f} s, action jerk {jerk:.0f} caps/s² | winning paths: {shares}")
 
 
 class DrawerPanel(InterconnectionPanel):
-    """:class:`InterconnectionPanel` on the drawer network: toggles each active interconnection passive, the
-    steepest/sum switch, the step adaptation (off: the ``-plain`` controllers, every step at the cap), and
-    sliders for the handle prior's sigma and the detector's pixel noise. Every change re-runs a short MuJoCo
-    episode and redraws the path timeline, q, trace Σ_drawer, p_visible and p_grasped. CSS classes:
-    ``aicon-prior``, ``aicon-noise``, ``aicon-adapt``."""
+    """:class:`InterconnectionPanel` on the drawer network.
+
+    Toggles make the regime interconnections of the ``reduced`` ablation passive (``w_cam``:
+    its regime input ``p_visible``; ``p_grasped``: its regime input ``Sigma_drawer``); then
+    the steepest/sum switch, the step adaptation (off: the ``-plain`` controllers, every step
+    at the cap), the perception (``segment``: the bar's visible end too; ``bearing``: the
+    centroid only), and sliders for the handle prior's sigma and the detector's pixel noise.
+    Every change re-runs a short MuJoCo episode and redraws the path timeline, q, trace
+    Σ_drawer, p_visible and p_grasped. CSS classes: ``aicon-prior``, ``aicon-noise``,
+    ``aicon-adapt``, ``aicon-perception``.
+    """
 
     def __init__(self, condition: str = "nominal", seed: int = 0, prior_sigma: float = 0.01,
-                 pixel_std: float = 0.0, time_limit: float | None = None, title: str = ""):
+                 pixel_std: float = 0.0, time_limit: float | None = None, title: str = "",
+                 perception: str = "segment"):
         import ipywidgets as W
 
-        from .drawer.controller import AiconController, decider
-        from .drawer.experiments import run_episode
-        from .drawer.explain import plot_run
+        # the drawer imports MuJoCo (see drawer_scenario)
+        from .drawer.aicon.controller import AiconController
+        from .drawer.aicon.network import REDUCED, build
+        from .drawer.episode import run_episode
+        from .drawer.figures.runs import plot_run
 
+        if perception not in PERCEPTIONS:
+            raise ValueError(f"perception must be one of {PERCEPTIONS}, got {perception!r}")
         self.condition, self.seed = condition, seed
         self.time_limit = drawer_time_limit() if time_limit is None else time_limit
-        compiled = decider()[0]
 
-        def run_with(mode, passive, sigma, noise, adapt=True):
-            sc, target = drawer_scenario(condition, sigma, noise)
+        def run_with(mode, passive, sigma, noise, adapt=True, seeing="segment"):
+            sc, target = drawer_scenario(condition, sigma, noise, seeing)
             ctrl = AiconController(mode=mode, passive=passive, seed=seed, target=target, step_adapt=adapt)
             ctrl.name = "aicon" if mode == "steepest" and not passive and adapt else \
                 f"aicon ({mode}, passive {list(passive)}{'' if adapt else ', plain steps'})"
             log = run_episode(ctrl, sc, seed, time_limit=self.time_limit, target=target)
-            return DrawerRun(mode, tuple(passive), float(sigma), float(noise), log, bool(adapt))
+            return DrawerRun(mode, tuple(passive), float(sigma), float(noise), log, bool(adapt), seeing)
 
         def render(res):
             fig = plot_run(res.log, title=drawer_summary(res).replace(" | ", "\n"))
@@ -407,21 +437,27 @@ class DrawerPanel(InterconnectionPanel):
         self.adapt = W.Checkbox(value=True, description="step adaptation", indent=False,
                                 tooltip="off: every step at the speed cap (the authors' control law)")
         self.adapt.add_class("aicon-adapt")
-        super().__init__(compiled, lambda mode, passive: run_with(mode, passive, self.prior.value, self.noise.value,
-                                                                  self.adapt.value),
-                         render, drawer_summary, title=title)
-        for w in (self.prior, self.noise, self.adapt):
+        self.perception = W.ToggleButtons(options=list(PERCEPTIONS), value=perception, description="perception:",
+                                          style={"button_width": "80px"},
+                                          tooltips=["the centroid and the visible end of a bar cut by the image side",
+                                                    "the centroid's bearing only"])
+        self.perception.add_class("aicon-perception")
+        super().__init__(build(), lambda mode, passive: run_with(mode, passive, self.prior.value, self.noise.value,
+                                                                 self.adapt.value, self.perception.value),
+                         render, drawer_summary, title=title, connections=REDUCED)
+        for w in (self.prior, self.noise, self.adapt, self.perception):
             w.observe(lambda _: self.update(), names="value")
         controls = self.widget.children[-3]
         self.widget.children = self.widget.children[:-3] + (
-            W.HBox([self.prior, self.noise, self.adapt]), controls) + self.widget.children[-2:]
+            W.HBox([self.prior, self.noise, self.adapt]), W.HBox([self.perception]), controls) + self.widget.children[-2:]
 
     def static(self, mode: str = "steepest", passive: tuple = (), prior_sigma: float | None = None,
-               pixel_std: float | None = None, step_adapt: bool | None = None):
+               pixel_std: float | None = None, step_adapt: bool | None = None, perception: str | None = None):
         """The same run and figure without widgets (for nbval and static exports)."""
         res = self._solve(mode, tuple(passive), self.prior.value if prior_sigma is None else prior_sigma,
                           self.noise.value if pixel_std is None else pixel_std,
-                          self.adapt.value if step_adapt is None else step_adapt)
+                          self.adapt.value if step_adapt is None else step_adapt,
+                          self.perception.value if perception is None else perception)
         print(self._summary(res))
         return self._render(res)
 
@@ -434,8 +470,9 @@ class DrawerPanel(InterconnectionPanel):
 
 
 def drawer_panel(condition: str = "nominal", seed: int = 0, prior_sigma: float = 0.01, pixel_std: float = 0.0,
-                 time_limit: float | None = None, title: str = "") -> DrawerPanel:
-    """Widget panel for the MuJoCo drawer: toggle the active interconnections, steepest/sum, the step
-    adaptation, prior σ, pixel noise."""
+                 time_limit: float | None = None, title: str = "", perception: str = "segment") -> DrawerPanel:
+    """Widget panel for the MuJoCo drawer: toggle the regime interconnections, steepest/sum, the step
+    adaptation, the perception, prior σ, pixel noise."""
     return DrawerPanel(condition, seed, prior_sigma, pixel_std, time_limit,
-                       title=title or "drawer: toggle the interconnections and the gradient, change the prior and the noise")
+                       title=title or "drawer: toggle the interconnections and the gradient, change the prior, the "
+                                      "noise and the perception", perception=perception)

@@ -78,7 +78,11 @@ def run_episode(controller: str | Controller, scenario: Scenario, seed: int = 0,
                 align.append(d.extra["align_sum"])
             if k % log_every == 0:
                 v = d.values
+                cam_pos, cam_rot = obs.camera_pose()
+                det = obs.detection
                 rec = dict(t=obs.t, path=d.path, a_ee=d.a_ee, a_hand=d.a_hand, ee=np.concatenate([obs.ee_pos, obs.ee_quat]),
+                           cam_pos=cam_pos,  # the detection's world ray (None: not detected), for viewpoint metrics
+                           det_ray=cam_rot @ np.asarray(det.ray) if det is not None and det.detected else None,
                            true_q=info.drawer_q, true_handle=info.handle_pos, true_axis=info.drawer_axis,
                            grasped=info.grasped, visible=info.handle_visible, disturbance=info.disturbance)
                 if "Sigma_drawer" in v:

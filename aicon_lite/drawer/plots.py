@@ -2,7 +2,9 @@
 fig. 6 (the AICON ablations: success, EE jerk, action jerk).
 
 Every success bar carries its 95 % Wilson interval (:func:`wilson_bars`, the one helper
-for it). matplotlib's backend is the caller's choice (the CLI, a notebook).
+for it); a success rate of 0 is drawn as a line at 0, so that an empty cell and a failed
+one look different. Every controller has one colour (:func:`controller_color`) in every
+figure. matplotlib's backend is the caller's choice (the CLI, a notebook).
 """
 from __future__ import annotations
 
@@ -12,6 +14,19 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from .summary import mean_metric, wilson
+
+#: one colour per controller, in every results figure
+CONTROLLER_COLORS = {"aicon": "#1971C2", "aicon-sum": "#F08C00", "aicon-reduced": "#AE3EC9",
+                     "aicon-plain": "#74C0FC", "aicon-sum-plain": "#FFC078", "state-space": "#868E96",
+                     "belief-space": "#2F9E44"}
+_MORE = ("#E03131", "#0CA678", "#F783AC", "#495057")
+
+
+def controller_color(name: str) -> str:
+    """The colour of a controller: :data:`CONTROLLER_COLORS`, else one of a few more, fixed per name."""
+    if name in CONTROLLER_COLORS:
+        return CONTROLLER_COLORS[name]
+    return _MORE[sum(map(ord, name)) % len(_MORE)]
 
 
 def _groups(rows) -> dict:
@@ -29,7 +44,10 @@ def wilson_bars(ax, conds, ctrls, groups, w: float) -> None:
         p = np.array([k / n if n else np.nan for k, n in zip(ks, ns)])
         ci = np.array([wilson(k, n) if n else (np.nan, np.nan) for k, n in zip(ks, ns)])
         err = np.vstack([p - ci[:, 0], ci[:, 1] - p])
-        ax.bar(np.arange(len(conds)) + i * w, p, w, yerr=err, label=c, capsize=2)
+        x = np.arange(len(conds)) + i * w
+        ax.bar(x, p, w, yerr=err, label=c, capsize=2, color=controller_color(c))
+        zero = (np.array(ks) == 0) & (np.array(ns) > 0)
+        ax.hlines(np.zeros(zero.sum()), x[zero] - 0.45 * w, x[zero] + 0.45 * w, colors=controller_color(c), lw=3)
 
 
 def metric_bars(ax, conds, ctrls, groups, w: float, key: str, successes_only: bool = False) -> None:
@@ -39,16 +57,16 @@ def metric_bars(ax, conds, ctrls, groups, w: float, key: str, successes_only: bo
         for cd in conds:
             rs = [x for x in groups[cd].get(c, []) if x["success"] or not successes_only]
             vals.append(mean_metric(rs, key))
-        ax.bar(np.arange(len(conds)) + i * w, vals, w, label=c)
+        ax.bar(np.arange(len(conds)) + i * w, vals, w, label=c, color=controller_color(c))
 
 
 def _label_bars(axes, conds, w, ylabels) -> None:
-    """Condition tick labels under grouped bars of width ``w``, y labels, legend on the first axes."""
+    """Condition tick labels under grouped bars of width ``w``, y labels, the legend right of the last axes."""
     for ax, yl in zip(axes, ylabels):
         ax.set_xticks(np.arange(len(conds)) + 0.4 - w / 2)
         ax.set_xticklabels(conds, rotation=20)
         ax.set_ylabel(yl)
-    axes[0].legend(fontsize=8)
+    axes[-1].legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False)
 
 
 def plot_results(rows, out: Path) -> None:

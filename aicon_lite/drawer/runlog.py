@@ -1,6 +1,7 @@
 """Per-tick run log of a drawer episode, as JSON.
 
-Every tick: time, the chosen path (node names), every path's norm, EE pose, ``p_visible``,
+Every tick: time, the chosen path (node names), every path's norm, EE pose, the camera
+position and the detection's ray in world axes (``cam_pos``, ``det_ray``), ``p_visible``,
 ``p_grasped``, ``trace Sigma_drawer``, ``Sigma_kin`` (diagonal), the ``q`` estimate, the
 handle and axis estimates, the actions, and -- for evaluation only, never read by a
 controller -- ground truth (true ``q``, handle, axis, grasp, visibility, disturbance).
