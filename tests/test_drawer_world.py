@@ -10,6 +10,10 @@ import pytest
 
 pytest.importorskip("mujoco")
 
+import jax.numpy as jnp  # noqa: E402
+
+from aicon_lite.drawer.aicon import adapters as A  # noqa: E402
+from aicon_lite.drawer.aicon import geometry as G  # noqa: E402
 from aicon_lite.drawer.draw import draw  # noqa: E402
 from aicon_lite.drawer.env import DrawerEnv  # noqa: E402
 from aicon_lite.drawer.observation import Info, Observation  # noqa: E402
@@ -329,35 +333,77 @@ def test_detector_matches_ground_truth_projection(env):
     assert float(np.median(far + close)) < 1.0
 
 
-def test_visible_end_of_a_side_cut_bar_matches_the_estimators_end_model(env):
-    """Close up, the bar is cut by one side of the image; the detector's end pixel must be the
-    projection of the estimator's end model (:func:`aicon_lite.drawer.network.bar_end`, the
-    side read as the network reads it) within 2 px, over random close poses."""
-    from aicon_lite.drawer import network as N
+def _segment_model(env, hp, axis, pos, R):
+    """The network's view of the bar (:func:`aicon_lite.drawer.aicon.geometry.segment_view`) from a probe camera,
+    in pixels: (centroid, visible share, end a, end b, depth of the bar centre)."""
+    cam = env.camera  # the probe camera is the EE: calibration with the camera at the TCP, start orientation R
+    ident = dataclasses.replace(cam, ee_to_cam_pos=(0.0, 0.0, 0.0), ee_to_cam_rot=tuple(map(tuple, np.eye(3))))
+    calib = jnp.asarray(A.calib_vector(R, ident))
+    x_ee = jnp.asarray(np.concatenate([pos, np.zeros(3)]), jnp.float32)
+    c, share, a, b = G.segment_view(jnp.asarray(hp, jnp.float32), jnp.asarray(axis, jnp.float32), x_ee, calib,
+                                    HANDLE_HALF_LENGTH, HANDLE_RADIUS)
+    px = lambda n: np.array([cam.fx * float(n[0]) + cam.cx, cam.fy * float(n[1]) + cam.cy])  # noqa: E731
+    return px(c), float(share), px(a), px(b), float((R.T @ (hp - pos))[2])
 
+
+def test_the_networks_bar_view_matches_the_detector_on_rendered_views(env):
+    """The camera model of the handle estimator against the detector on rendered probe views.
+
+    The mask centroid of a bar wholly in view, 0.2-0.6 m away and up to ~45 deg off the
+    drawer normal, is the model's centroid (the inverse-depth weighted centre of the
+    visible bar) within about half a pixel rms, closer from further away (measured: 0.9 /
+    0.4 / 0.3 px rms at 0.2-0.3 / 0.3-0.45 / 0.45-0.6 m); a bar cut by the image border is
+    the centroid of its visible part within a few pixels. Close up, with the bar cut by one
+    side, the detector's visible end is the model's end point plus the cap radius along
+    the bar, as the estimator measures it (the cap's apparent size taken at the bar
+    centre's depth: measured median 1.6 px, max 6.5 px over these views).
+    """
     _, info = env.reset(0)
-    cam, hp = env.camera, info.handle_pos
-    bar = np.cross(info.drawer_axis, [0.0, 0.0, 1.0])
+    cam, hp, axis = env.camera, info.handle_pos, info.drawer_axis
+    rng = np.random.default_rng(1)
+    full, cut = [], []
+    for _ in range(150):
+        d, az, el = rng.uniform(0.2, 0.6), rng.uniform(-0.8, 0.8), rng.uniform(-0.5, 0.6)
+        pos = hp + d * np.array([-math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
+        R = _look(pos, hp + rng.normal(0, 0.1, 3), rng.uniform(-0.3, 0.3))
+        img, _, visible = env.render_probe(pos, R)
+        det = detect_handle(img, cam)
+        if not (det.detected and visible):
+            continue
+        c, share, *_ = _segment_model(env, hp, axis, pos, R)
+        err = float(np.linalg.norm(np.asarray(det.pixel) - c))
+        if det.truncated:
+            cut.append(err)
+        else:
+            assert share > 0.999                      # the model agrees that the whole bar is in view
+            full.append((d, err))
+    d, e = np.array(full).T
+    assert len(e) > 80 and len(cut) > 5
+    assert np.sqrt(np.mean(e ** 2)) < 0.6 and e.max() < 2.0
+    assert np.sqrt(np.mean(e[d >= 0.45] ** 2)) < 0.4
+    assert np.sqrt(np.mean(np.square(cut))) < 3.0 and max(cut) < 5.0
+
+    bar = np.cross(axis, [0.0, 0.0, 1.0])
     bar /= np.linalg.norm(bar)
     rng = np.random.default_rng(3)
-    errors, sides = [], set()
+    ends, sides = [], set()
     for _ in range(120):
-        d = rng.uniform(0.06, 0.2)
-        side = rng.choice([-1.0, 1.0])
-        pos = hp + info.drawer_axis * d + bar * side * rng.uniform(0.03, 0.08) + rng.normal(0, 0.01, 3)
+        dist, side = rng.uniform(0.06, 0.2), rng.choice([-1.0, 1.0])
+        pos = hp + axis * dist + bar * side * rng.uniform(0.03, 0.08) + rng.normal(0, 0.01, 3)
         R = _look(pos, hp + bar * side * rng.uniform(0.0, 0.05) + rng.normal(0, 0.005, 3), rng.uniform(-0.1, 0.1))
         img, _, _ = env.render_probe(pos, R)
         det = detect_handle(img, cam)
         if not det.detected or det.end_side == 0:
             continue
         assert det.truncated and det.end_ray is not None
-        s = det.end_side * np.sign(R[:, 0] @ bar)
-        uv = cam.project(R.T @ (np.asarray(N.bar_end(hp, s, bar, pos)) - pos))
-        got = cam.project(np.asarray(det.end_ray))
-        errors.append(float(np.linalg.norm(np.asarray(uv) - np.asarray(got))))
+        _, _, a, b, depth = _segment_model(env, hp, axis, pos, R)
+        end = a if (a[0] - b[0]) * det.end_side > 0 else b
+        u = (b - a) / np.linalg.norm(b - a) * np.sign(b[0] - a[0])
+        end = end + det.end_side * HANDLE_RADIUS / depth * cam.fx * u
+        ends.append(float(np.linalg.norm(end - cam.project(np.asarray(det.end_ray)))))
         sides.add(det.end_side)
-    assert len(errors) > 30 and sides == {-1, 1}
-    assert max(errors) < 2.0 and float(np.median(errors)) < 1.0
+    assert len(ends) > 30 and sides == {-1, 1}
+    assert float(np.median(ends)) < 2.0 and max(ends) < 8.0
 
 
 def test_detector_not_detected_when_occluded_or_looking_away(env):
