@@ -9,79 +9,94 @@
 # ---
 
 # %% [markdown]
-# # 06 · The drawer network (paper fig. 3)
+# # 07 · The drawer network (paper fig. 4)
 #
 # *Paper §V-A/B.* A Panda with a gripper, an in-hand RGB camera and a wrist
 # force-torque sensor must open a drawer by 20 cm. The only goal is
-# `g(q) = (q − 0.20 m)²` on the drawer's opening `q`. There is no planner and no state
-# machine: every 40 ms the robot moves along the **steepest path gradient** of `g`
-# through a network of recursive estimators. This notebook takes the network apart:
+# `g(q) = (q − 0.20 m)²` on the drawer's estimated opening `q`. There is no planner and
+# no state machine: every 40 ms the robot moves along the **steepest path gradient** of
+# `g` through a network of recursive estimators. This notebook takes the network apart:
 # its quantities, its paths and the sub-behaviour each path stands for, and the two
 # likelihoods that switch the paths on and off, `p_visible` and `p_grasped`.
 #
-# Everything is computed by `aicon_lite.drawer` (the network: `network.py`; the
-# pictures and curves: `explain.py`).
+# Everything is computed by `aicon_lite.drawer.aicon` (the network: `network.py`, its
+# functions: `components.py`; which path is which behaviour: `behaviours.py`) and drawn
+# by `aicon_lite.drawer.figures`.
 
 # %%
+import dataclasses
+
+import jax.numpy as jnp
 import matplotlib.pyplot as plt
 import numpy as np
 
-from aicon_lite.drawer import explain as E
-from aicon_lite.drawer import network as N
-from aicon_lite.drawer.controller import decider, prior_belief
+from aicon_lite.drawer.aicon import adapters as A
+from aicon_lite.drawer.aicon import behaviours as B
+from aicon_lite.drawer.aicon import geometry as G
+from aicon_lite.drawer.aicon.controller import prior_belief
+from aicon_lite.drawer.aicon.network import REDUCED, build
+from aicon_lite.drawer.aicon.params import DEFAULT
 from aicon_lite.drawer.env import DrawerEnv
 from aicon_lite.drawer.experiments import condition
+from aicon_lite.drawer.figures import curves as CV
+from aicon_lite.drawer.figures import network as FN
 from aicon_lite.drawer.perception import detect_handle
+from aicon_lite.drawer.scene import HANDLE_RADIUS
 
-net, _ = decider()  # the compiled network (horizon 2), cached per process
+net = build()  # the compiled network (two unrolled ticks), cached per process
 
 # %% [markdown]
 # ## The quantities
 #
-# Components are EKFs (`x_ee`: end-effector pose, `x_hand`: hand opening,
-# `x_drawer` with `Sigma_drawer`: the handle position, `x_kin` with `Sigma_kin`: the
-# drawer joint `(φ, θ, q, p)`: axis direction, opening, closed handle position).
-# Connections are the active interconnections: `p_visible` and `p_grasped`, and the
-# weights they set, `w_cam` (how much a camera bearing updates the handle) and
-# `w_grasp` (how much the EE's motion moves the handle and the joint).
+# Components are recursive estimators (`x_ee`: end-effector pose, `x_hand`: hand
+# opening, `x_drawer` with `Sigma_drawer`: the handle position, one robust Gaussian
+# filter with two outputs; `x_kin` with `Sigma_kin`: the drawer joint `(φ, θ, q, p)`:
+# axis direction, opening, closed handle position). Connections are the active
+# interconnections: `p_visible` and `p_grasped`, and the weights they set, `w_cam` (how
+# much a camera bearing updates the handle) and `w_grasp` (how much the EE's motion
+# moves the handle and the joint).
 
 # %% tags=["nbval-check-output"]
 for kind in ("action", "sensed", "component", "connection", "goal"):
     print(f"{kind:10s}", ", ".join(q.name for q in net.spec.of_kind(kind)))
-print("active interconnections (regime inputs):", net.regimes)
+print("active interconnections (connection, regime input):", net.regimes)
 
 # %% [markdown]
-# ## Fig. 3 regenerated
+# ## Fig. 4 regenerated
 #
-# Squares are actions, diamonds sensed inputs, circles components, hexagons
-# connections, the star the goal. Dash-dotted edges are **regime inputs** (what makes
-# an interconnection *active*), curved edges read the previous tick. The calibration
-# vector and the estimation/decision flag (`calib`, `real`) feed most nodes and are
-# left out of the drawing. One path per sub-behaviour is drawn in colour:
+# Squares are actions, diamonds sensors, circles components, hexagons connections, the
+# star the goal. Dash-dotted edges are **regime inputs** (what makes an interconnection
+# *active*), curved edges read the previous tick. As in the paper the eleven sensed
+# inputs are drawn as four sensors: `z_ee` (proprioception), `z_hand` (the hand's
+# command, its finger opening and the grasp evidence read from it), `z_ft` (contact
+# evidence of the wrist sensor) and `z_rgb` (the camera's detection); the calibration
+# and the target `q*` (`calib`, `target`) feed many nodes and are left out. One path
+# per sub-behaviour is drawn in colour:
 
 # %%
 fig, ax = plt.subplots(figsize=(13, 6.5))
-E.draw_drawer_network(ax=ax, title="the drawer network with one path per sub-behaviour")
+FN.draw_drawer_network(net=net, ax=ax, title="the drawer network with one path per sub-behaviour")
+fig.tight_layout()
 plt.show()
 
 # %% [markdown]
 # ## The paths and what they do
 #
 # Unrolled over two ticks the network has many paths from an action to `g`; each is a
-# product of local Jacobians (eq. 3). `explain.behaviour` names the sub-behaviour of a
-# path from the quantities it passes, in the paper's terms (§V-B):
+# product of local Jacobians (eq. 4). `behaviours.behaviour` names the sub-behaviour of
+# a path from the quantities it passes in each tick, in the paper's terms (§V-B):
 
 # %% tags=["nbval-check-output"]
-table = E.path_table(net)
-print(len(table), "paths;", {b: sum(1 for *_, bb in table if bb == b) for b in E.BEHAVIOURS})
-reps = E.representative_paths(net)
+table = B.path_table(net)
+print(len(table), "paths;", {b: sum(1 for *_, bb in table if bb == b) for b in B.BEHAVIOURS})
+reps = B.representative_paths(net)
 for b, k in reps.items():
-    print(f"\n{b:12s} path {k:3d}: {table[k][1]}\n{'':12s} {E.BEHAVIOUR_TEXT[b]}")
+    print(f"\n{b:12s} path {k:3d}: {table[k][1]}\n{'':12s} {B.BEHAVIOUR_TEXT[b]}")
 
 # %% [markdown]
 # - **pull** (`a_ee → x_kin ⇒ x_kin → g`): while the handle is held, the commanded EE
-#   velocity moves the handle and the joint estimate, with a gain equal to the grasp of
-#   the previous tick. An ungrasped robot gets (almost) no pull gradient.
+#   velocity moves the joint estimate, with a gain equal to the grasp of the previous
+#   tick. An ungrasped robot gets (almost) no pull gradient.
 # - **approach** (`a_ee → x_ee → p_grasped → w_grasp ⇒ x_kin → g`): moving the EE
 #   towards the grasp pose raises `p_grasped`; the *next* tick's (nominal) pull then
 #   moves `q`. This is a subgoal that no one wrote down.
@@ -93,11 +108,11 @@ for b, k in reps.items():
 # - **visibility** (`a_ee → x_ee → p_visible → w_cam → Sigma_drawer …`): a bearing only
 #   helps if the handle is in view, so turning the camera towards it is worth it.
 #
-# Every other path is a longer variant of one of these (e.g. through `Sigma_kin`
-# instead of `x_kin`). The full list, by behaviour:
+# Every other path is a longer variant of one of these (e.g. through `x_drawer` in the
+# second tick instead of `x_kin`). The full list, by behaviour:
 
 # %%
-for b in E.BEHAVIOURS:
+for b in B.BEHAVIOURS:
     print(f"--- {b}")
     for k, label, bb in table:
         if bb == b:
@@ -109,55 +124,58 @@ for b in E.BEHAVIOURS:
 # %%
 fig, axes = plt.subplots(2, 3, figsize=(18, 8.5))
 for ax, (b, k) in zip(axes.ravel(), reps.items()):
-    E.draw_drawer_network(path=k, ax=ax, title=f"{b} (path {k})")
+    FN.draw_drawer_network(path=k, net=net, ax=ax, title=f"{b} (path {k})")
 axes.ravel()[-1].set_axis_off()
 fig.tight_layout()
 plt.show()
 
 # %% [markdown]
-# ## `p_visible`: is the whole handle inside the field of view?
+# ## `p_visible`: is the handle inside the field of view?
 #
 # `p_visible` compares the angle of the (previous) handle estimate, seen from the
-# camera, with the half field of view (0.61 rad horizontally, 0.48 rad vertically for
-# the 128 × 96 camera): a product of two soft windows. The whole bar (14 cm) must fit,
-# so the window is narrower when the handle is close. Outside the window the value
+# camera, with the field of view: a product of two soft windows, each `vis_margin` =
+# 0.9 of the half field of view wide (0.61 rad horizontally, 0.48 rad vertically for the
+# 128 × 96 camera), and a factor for "in front of the lens". Outside the window the value
 # falls off like a Cauchy tail, not exponentially: its gradient still points back into
 # view from far outside, which is what makes the visibility path work.
 
 # %%
-angles = np.linspace(-1.6, 1.6, 321)
-par = N.NetParams()
+angles = np.linspace(-1.4, 1.4, 281)
+hx, hy = CV.visible_window()
 fig, axes = plt.subplots(1, 2, figsize=(12, 3.6))
-for depth, ls in ((0.25, ":"), (0.4, "-"), (0.8, "--")):
-    for axis, col in (("x", "C0"), ("y", "C3")):
-        p, dp = E.p_visible_curve(angles, depth=depth, axis=axis, grad=True)
-        axes[0].plot(angles, p, ls, color=col, label=f"{'horizontal' if axis == 'x' else 'vertical'}, depth {depth} m")
-        axes[1].semilogy(angles, np.abs(dp) + 1e-12, ls, color=col)
-for ax in axes:
-    for h, col in ((par.half_fov_x, "C0"), (par.half_fov_y, "C3")):
+for axis, col, h in (("x", "C0", hx), ("y", "C3", hy)):
+    p, dp = CV.p_visible_curve(angles, depth=0.4, axis=axis, grad=True)
+    name = "horizontal" if axis == "x" else "vertical"
+    axes[0].plot(angles, p, color=col, label=name)
+    axes[1].semilogy(angles, np.abs(dp) + 1e-12, color=col, label=name)
+    for ax in axes:
         ax.axvline(h, color=col, lw=0.8, alpha=0.5)
         ax.axvline(-h, color=col, lw=0.8, alpha=0.5)
+for ax in axes:
     ax.set_xlabel("handle angle from the optical axis (rad)")
 axes[0].set_ylabel("p_visible")
-axes[0].legend(fontsize=7)
+axes[0].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False)
 axes[1].set_ylabel("|d p_visible / d angle|")
 axes[1].set_ylim(1e-4, 1e2)
-axes[1].set_title("the gradient never vanishes outside the view", fontsize=9)
+axes[1].set_title("the gradient never vanishes outside the view (window edges: thin lines)", fontsize=9)
 fig.tight_layout()
 plt.show()
 
 # %% tags=["nbval-check-output"]
-for a in (0.0, 0.3, 0.6, 1.0, 1.5):
-    p, dp = E.p_visible_curve([a], depth=0.4, axis="x", grad=True)
+for a in (0.0, 0.3, 0.6, 1.0, 1.3):
+    p, dp = CV.p_visible_curve([a], depth=0.4, axis="x", grad=True)
     print(f"angle {a:.1f} rad: p_visible = {p[0]:.3f}, d p / d angle = {round(float(dp[0]), 3) + 0.0:+.3f}")
 
 # %% [markdown]
-# `p_visible` sets `w_cam = p_visible · (1 − w_grasp)` in decisions: a bearing updates
-# the handle only if it is seen *and* not already held (while held, the EE pose is the
-# better measurement). In estimation ticks the detector's own flag replaces
-# `p_visible`. That product is the **active interconnection** between the camera and
-# the handle estimator: its regime input `p_visible` is one of the two that the
-# `reduced` ablation freezes (`N.REDUCED`; the other, `Σ_drawer`, follows).
+# In decisions `p_visible` is `w_cam`: a bearing updates the handle only as far as the
+# handle is believed in view. In estimation ticks the detector's own flag replaces it.
+# That is the **active interconnection** between the camera and the handle estimator:
+# its regime input `p_visible` is one of the two that the `reduced` ablation freezes
+# (`REDUCED`; the other, `Σ_drawer` in `p_grasped`, follows).
+
+# %% tags=["nbval-check-output"]
+print("reduced ablation, made passive:", REDUCED, "| paths left:", int(net.enabled(REDUCED).sum()), "of",
+      len(net.paths))
 
 # %% [markdown]
 # ## `p_grasped`: how good a grasp would the EE have here?
@@ -174,33 +192,37 @@ for a in (0.0, 0.3, 0.6, 1.0, 1.5):
 # closes.
 
 # %%
-setup = E.grasp_setup()
+sc, _ = condition("nominal")
+env = DrawerEnv(sc, seed=0)
+obs0, info0 = env.reset(0, sc)
+env.close()
+setup = CV.grasp_setup(obs0, info0)
 d = np.linspace(-0.08, 0.08, 161)
 fig, axes = plt.subplots(1, 3, figsize=(15, 3.6))
 for name in setup.directions:
-    axes[0].plot(d * 100, E.p_grasped_curve(setup, d, name), label=name)
+    axes[0].plot(d * 100, CV.p_grasped_curve(setup, d, name), label=name)
 axes[0].set_title("open hand, certain handle (Σ = 0)", fontsize=9)
 for s in (0.0, 0.005, 0.01, 0.02, 0.05):
-    axes[1].plot(d * 100, E.p_grasped_curve(setup, d, "vertical", sigma=s), label=f"σ = {s * 100:.1f} cm")
+    axes[1].plot(d * 100, CV.p_grasped_curve(setup, d, "vertical", sigma=s), label=f"σ = {s * 100:.1f} cm")
 axes[1].set_title("vertical offset, Σ_drawer = σ² I", fontsize=9)
 h = np.linspace(0, 1, 101)
 for off in (0.0, 0.005, 0.01, 0.03):
-    axes[2].plot(h, E.p_grasped_curve(setup, off, "vertical", hand=h), label=f"{off * 100:.1f} cm from the grasp pose")
+    axes[2].plot(h, CV.p_grasped_curve(setup, off, "vertical", hand=h), label=f"{off * 100:.1f} cm off")
 axes[2].set_title("candidate hand state (0 closed .. 1 open)", fontsize=9)
 axes[2].set_xlabel("x_hand")
 for ax in axes[:2]:
     ax.set_xlabel("distance from the grasp pose (cm)")
 for ax in axes:
     ax.set_ylabel("p_grasped (predicted)")
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False)
 fig.tight_layout()
 plt.show()
 
 # %% tags=["nbval-check-output"]
 for s in (0.0, 0.01, 0.05):
-    p0 = E.p_grasped_curve(setup, [0.0], sigma=s)[0]
-    closed = E.p_grasped_curve(setup, [0.0], sigma=s, hand=0.0)[0]
-    far = E.p_grasped_curve(setup, [0.03], sigma=s, hand=0.0)[0]
+    p0 = CV.p_grasped_curve(setup, [0.0], sigma=s)[0]
+    closed = CV.p_grasped_curve(setup, [0.0], sigma=s, hand=0.0)[0]
+    far = CV.p_grasped_curve(setup, [0.03], sigma=s, hand=0.0)[0]
     print(f"σ = {s * 100:3.0f} cm: at the grasp pose open {p0:.3f}, closed {closed:.3f}; closed 3 cm off {far:.4f}")
 
 # %% [markdown]
@@ -214,20 +236,15 @@ for s in (0.0, 0.01, 0.05):
 # 3. Closing the hand helps only with the fingers around the bar (right panel): the
 #    **grasp** path wins only at the end of the approach.
 #
-# `p_grasped` then sets `w_grasp = p (0.1 + 0.9 p)`: the gain with which EE motion moves
-# the handle and the joint (the **pull** path) and with which the EE pose measures the
-# handle. That is the second active interconnection.
+# `p_grasped` then sets `w_grasp`: the gain with which EE motion moves the handle and
+# the joint (the **pull** path). That is the second active interconnection.
 #
-# Lesson 2 makes `Σ_drawer` a regime input of `p_grasped`: the belief's uncertainty
-# switches how much a grasp attempt is worth now. It is one of the joint covariance's
-# too (how much the handle belief informs the kinematics: through `Σ_kin` the goal's
-# variance term). The joint *mean* `x_kin` reads `Σ_drawer` as well (its gate and gain)
-# but takes no gradient through it: the expected posterior mean cannot depend on how
-# informative a measurement will be, so a decision values information only through
-# covariances and the grasp quality, and there `Σ_drawer` is no regime input. The
-# `reduced` ablation freezes `Σ_drawer` in `p_grasped` and `Σ_kin` together with
-# `p_visible` in `w_cam`; what remains are the approach, grasp and pull paths, with no
-# behaviour that changes the viewpoint for information.
+# Lesson 2 makes `Σ_drawer` the regime input of `p_grasped`: the belief's uncertainty
+# switches how much a grasp attempt is worth now. The goal reads the joint's *mean*
+# only, so a decision values information only where it makes the grasp likelier
+# (`Σ_drawer → p_grasped`). The `reduced` ablation freezes `Σ_drawer` in `p_grasped`
+# together with `p_visible` in `w_cam`; what remains are the approach, grasp and pull
+# paths, with no behaviour that changes the viewpoint for information.
 
 # %% [markdown]
 # ## What the camera gives: one bearing, no depth
@@ -243,8 +260,8 @@ for s in (0.0, 0.01, 0.05):
 sc, _ = condition("uncertain")
 env = DrawerEnv(sc, seed=0)
 obs, info = env.reset(0, sc)
-mean, cov, *_ = prior_belief(sc, info)
-fig = E.draw_camera_view(obs, info, prior=(mean, cov))
+mean, cov, *_ = prior_belief(env.scenario, info)
+fig = CV.draw_camera_view(obs, info, prior=(mean, cov))
 plt.show()
 env.close()
 
@@ -260,58 +277,63 @@ print(f"true handle {perp * 100:.1f} cm off the ray at depth {v @ ray_w:.2f} m; 
 
 # %% [markdown]
 # Depth along the ray is what a second bearing from another viewpoint resolves (see
-# `05_recursive_estimators` for bearing-only triangulation and the gradient of
+# `06_recursive_estimators` for bearing-only triangulation and the gradient of
 # `tr Σ` w.r.t. the camera). In the drawer network that gradient is the view-change
 # path, and it competes with approach, grasp and pull through `p_grasped`.
 #
 # ## Close up: the bar cut by the image side
 #
 # Within ~20 cm the in-hand camera no longer sees the whole bar (14 cm): the blob is cut
-# by a side of the image and its centroid is biased, so it is not used as the bar
-# centre's bearing there (`w_det = 0`). Two things in the cut blob are still
-# measurements, used in estimation ticks:
+# by a side of the image. The estimator's camera model
+# (`aicon_lite.drawer.aicon.geometry.segment_view`) takes this into account instead of
+# discarding the view:
 #
-# * the centroid is the middle of the bar's *visible part*: a point on the bar's image
-#   line, off along it by up to the half length, exact across it. The estimator uses it
-#   as a bearing whose noise along that line is `BAR_HALF / depth`: it tells the bar's
-#   height, and (as the viewpoint changes) its depth, however loose the belief is, which
-#   is what lets the robot localise a handle it first sees from close by (the fig. 6
-#   starts). Not for the very loose belief right after a release (`LINE_GATE`).
-# * The bar's *other* end is in view, a known point of a known object: the detector
-#   reports the bearing of the blob's extreme pixel on the uncut side (`det.end_ray`,
-#   `det.end_side`), measured as `bearing(bar_end(x))`. Because the camera sits 6 cm to
-#   the side of the fingers, that end's ray keeps turning as the hand moves in: the
-#   parallax that corrects a depth error along the line of sight (a cabinet pushed away
-#   from the robot, the light disturbance) right up to the grasp. It is used only while
-#   the belief is already tight (association gate, `END_GATE`).
+# * the mask's centroid is modelled as the centroid of the bar's *visible part*, so a
+#   cut bar still gives a bearing that moves with the bar;
+# * in `segment` perception the bar's *other* end, still in view, is a known point of a
+#   known object: the detector reports the bearing of the blob's extreme pixel on the
+#   uncut side (`det.end_ray`, `det.end_side`), and the model's end point (plus the cap's
+#   radius) predicts it. Because the camera sits 6 cm to the side of the fingers, that
+#   end's ray keeps turning as the hand moves in: parallax that corrects a depth error
+#   along the line of sight right up to the grasp.
 
 # %%
 env = DrawerEnv(condition("nominal")[0], seed=0)
 _, info = env.reset(0)
-bar = np.cross(info.drawer_axis, [0.0, 0.0, 1.0])
+axis = info.drawer_axis
+bar = np.cross(axis, [0.0, 0.0, 1.0])
 bar /= np.linalg.norm(bar)
-pos = info.handle_pos + 0.10 * info.drawer_axis - 0.06 * bar   # 10 cm in front, 6 cm to the side
-z = -info.drawer_axis
+pos = info.handle_pos + 0.10 * axis - 0.06 * bar                 # 10 cm in front, 6 cm to the side
+z = -axis
 x = np.cross(z, [0.0, 0.0, 1.0])
 x /= np.linalg.norm(x)
 R = np.column_stack([x, np.cross(z, x), z])                      # looking along the axis, level
 img, _, _ = env.render_probe(pos, R)
 det = detect_handle(img, env.camera)
-s = det.end_side * np.sign(R[:, 0] @ bar)
-model = env.camera.project(R.T @ (np.asarray(N.bar_end(info.handle_pos, s, bar, pos)) - pos))
+probe = dataclasses.replace(env.camera, ee_to_cam_pos=(0.0, 0.0, 0.0), ee_to_cam_rot=tuple(map(tuple, np.eye(3))))
+c, share, a, b = G.segment_view(jnp.asarray(info.handle_pos, jnp.float32), jnp.asarray(axis, jnp.float32),
+                                jnp.asarray(np.concatenate([pos, np.zeros(3)]), jnp.float32),
+                                jnp.asarray(A.calib_vector(R, probe)), DEFAULT.bar_half, DEFAULT.bar_radius)
+cam = env.camera
+px = lambda n: np.array([cam.fx * float(n[0]) + cam.cx, cam.fy * float(n[1]) + cam.cy])  # noqa: E731
+end = px(a) if (px(a)[0] - px(b)[0]) * det.end_side > 0 else px(b)
+u = (px(b) - px(a)) / np.linalg.norm(px(b) - px(a)) * np.sign(px(b)[0] - px(a)[0])
+end = end + det.end_side * HANDLE_RADIUS / (R.T @ (info.handle_pos - pos))[2] * cam.fx * u
 fig, ax = plt.subplots(figsize=(5.5, 4.2))
 ax.imshow(img)
-ax.plot(*det.pixel, "x", color="w", ms=10, mew=2, label="centroid (biased: the bar is cut)")
-ax.plot(*env.camera.project(np.asarray(det.end_ray)), "o", mfc="none", mec="c", ms=12, mew=2, label="detected visible end")
-ax.plot(*model, "+", color="m", ms=14, mew=2, label="end model at the true handle")
-ax.legend(fontsize=7, loc="lower right")
-ax.set_title("in-hand view 10 cm from the handle", fontsize=9)
+ax.plot(*det.pixel, "x", color="w", ms=10, mew=2, label="detected centroid")
+ax.plot(*px(c), "+", color="y", ms=14, mew=2, label="model: centroid of the visible part")
+ax.plot(*cam.project(np.asarray(det.end_ray)), "o", mfc="none", mec="c", ms=12, mew=2, label="detected visible end")
+ax.plot(*end, "+", color="m", ms=14, mew=2, label="model: end at the true handle")
+ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False)
+ax.set_title(f"in-hand view 10 cm from the handle ({share:.0%} of the bar in view, as modelled)", fontsize=9)
 plt.show()
 env.close()
 
 # %% tags=["nbval-check-output"]
 print("truncated:", det.truncated, "| visible end on the", "right" if det.end_side > 0 else "left", "side")
-print(f"detected end vs model: {np.linalg.norm(env.camera.project(np.asarray(det.end_ray)) - model):.1f} px")
+print(f"centroid vs model: {np.linalg.norm(np.asarray(det.pixel) - px(c)):.1f} px; "
+      f"visible end vs model: {np.linalg.norm(cam.project(np.asarray(det.end_ray)) - end):.1f} px")
 
 # %% [markdown]
-# Next: `07_drawer_run` — the network in closed loop in MuJoCo: which path wins when.
+# Next: `08_drawer_run` — the network in closed loop in MuJoCo: which path wins when.

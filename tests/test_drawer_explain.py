@@ -101,11 +101,9 @@ def _disc_and_labels(ax):
     return centres, math.sqrt(900) / 2 * fig.dpi / 72, labels
 
 
-def test_fig4_is_readable_no_node_covers_a_label_and_none_overlap(net):
-    fig, ax = plt.subplots(figsize=(13, 6.5))
-    FN.draw_drawer_network(net=net, ax=ax)
-    fig.tight_layout()
+def _assert_readable(ax, net):
     centres, rad, labels = _disc_and_labels(ax)
+    fig = ax.figure
     assert set(centres) == {q.name for q in FN.display_spec(net).quantities}
     names = sorted(centres)
     for i, a in enumerate(names):
@@ -118,9 +116,22 @@ def test_fig4_is_readable_no_node_covers_a_label_and_none_overlap(net):
             dy = max(box.y0 - c[1], 0, c[1] - box.y1)
             assert math.hypot(dx, dy) > rad, (n, m)
         assert fig.bbox.contains(box.x0, box.y0) and fig.bbox.contains(box.x1, box.y1), n   # not cut off
+
+
+def test_fig4_is_readable_no_node_covers_a_label_and_none_overlap(net):
+    fig, ax = plt.subplots(figsize=(13, 6.5))
+    FN.draw_drawer_network(net=net, ax=ax)
+    fig.tight_layout()
+    _assert_readable(ax, net)
     legend = ax.get_legend()
     assert [t.get_text().split(":")[0] for t in legend.get_texts()] == list(B.BEHAVIOURS)
-    plt.close(fig)
+    reps = B.representative_paths(net)
+    fig = FN.draw_paths(list(reps.values()) + [-1], net=net, titles=list(reps) + ["sum"])
+    drawn = [ax for ax in fig.axes if ax.texts]
+    assert len(drawn) == 6
+    for ax in drawn:                                    # the panels of a grid too
+        _assert_readable(ax, net)
+    plt.close("all")
 
 
 def test_a_single_path_is_drawn_in_its_behaviours_colour(net):

@@ -10,7 +10,8 @@ drawn. Node positions are fixed (:data:`LAYOUT`): hand on top, EE in the middle,
 below; the handle and the joint to the right, the goal last.
 
 :func:`draw_drawer_network` draws one path in its behaviour's colour, or one representative
-path per behaviour at once (nested bands where paths share an edge).
+path per behaviour at once (nested bands where paths share an edge); :func:`draw_paths`
+draws several paths, one panel each.
 """
 from __future__ import annotations
 
@@ -103,19 +104,48 @@ def _overlay(ax, g: nx.DiGraph, pos: dict, quantities, color: str, width: float)
                                arrows=True, arrowstyle="-", node_size=900, connectionstyle=_edge_style(g, pos, u, v))
 
 
+#: the smallest axes (inches) in which the drawing stays readable (nodes have a fixed size in points)
+PANEL_SIZE = (10.0, 6.0)
+
+
+def draw_paths(paths, net=None, titles=None, ncols: int = 2, passive=()):
+    """One panel per path index (``-1``: the sum ablation, drawn without a path), each :data:`PANEL_SIZE`; the figure."""
+    paths = list(paths)
+    if not paths:
+        raise ValueError("draw_paths needs at least one path")
+    titles = list(titles) if titles is not None else [None] * len(paths)
+    if len(titles) != len(paths):
+        raise ValueError(f"{len(titles)} titles for {len(paths)} paths")
+    net = NW.build() if net is None else net
+    ncols = max(1, min(ncols, len(paths)))
+    nrows = -(-len(paths) // ncols)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(PANEL_SIZE[0] * ncols, PANEL_SIZE[1] * nrows), squeeze=False)
+    for ax, p, t in zip(axes.ravel(), paths, titles):
+        if p is None or p < 0:
+            draw_drawer_network(net=net, ax=ax, title=t or "sum of all paths", passive=passive, legend=False,
+                                overlay=False)
+        else:
+            draw_drawer_network(path=p, net=net, ax=ax, title=t, passive=passive)
+    for ax in axes.ravel()[len(paths):]:
+        ax.set_axis_off()
+    fig.tight_layout()
+    return fig
+
+
 def draw_drawer_network(path: int | None = None, net=None, passive=(), ax=None, title: str | None = None,
-                        legend: bool = True):
+                        legend: bool = True, overlay: bool = True):
     """Fig. 4: the drawer network with ``path`` (an index of ``net.paths``) drawn thick in its behaviour's colour.
 
     ``path=None``: one representative path per behaviour (:func:`~aicon_lite.drawer.aicon.behaviours.representative_paths`),
-    each a band of its colour, the bands nested where paths share an edge. ``passive``:
-    interconnections drawn passive (their regime edges dashed grey). Returns the Axes.
+    each a band of its colour, the bands nested where paths share an edge (``overlay=False``:
+    none). ``passive``: interconnections drawn passive (their regime edges dashed grey).
+    Below :data:`PANEL_SIZE` nodes crowd each other. Returns the Axes.
     """
     net = NW.build() if net is None else net
     spec = display_spec(net)
     pos = layout(spec)
     if ax is None:
-        _, ax = plt.subplots(figsize=(12, 6.4))
+        _, ax = plt.subplots(figsize=(13, 6.5))
     if path is not None:
         if not 0 <= int(path) < len(net.paths):
             raise ValueError(f"path must be an index in [0, {len(net.paths)}), got {path}")
@@ -125,6 +155,8 @@ def draw_drawer_network(path: int | None = None, net=None, passive=(), ax=None, 
                      title=title if title is not None else f"{b}: {p.label()}")
         return ax
     draw_network(spec, passive=passive, ax=ax, pos=pos, title=title)
+    if not overlay:
+        return ax
     g = spec.graph()
     reps = B.representative_paths(net)
     for k, (b, idx) in enumerate(reps.items()):  # widest first: every colour stays visible where paths overlap
