@@ -241,7 +241,7 @@ def handle(x_prev: Array, P_prev: Array, x_kin_prev: Array, a_ee: Array, x_ee_: 
 
         _, share, a, b = jax.lax.stop_gradient(G.segment_view(g.mean, axis, x_ee_, calib, par.bar_half, par.bar_radius))
         depth = jax.lax.stop_gradient(G.to_cam(g.mean, x_ee_, calib)[2])
-        Rc = _camera_noise(a, b, share, f, depth, par)
+        Rc = _camera_noise(a, b, share, f, depth, par) / par.view_ticks
     g = E.robust_update(g, z_cam, centroid, Rc, w_cam_, estimating, par.outlier_prior, par.outlier_std, par.iekf_iters)
     if estimating:
         # segment perception: the bearing of the visible end of a bar cut by a side of the image

@@ -1,6 +1,6 @@
 """The AICON loop for the drawer (paper §V): estimate from the observation, decide, descend.
 
-One control tick is one compiled call (:func:`control_step`):
+One control tick is one compiled call (:meth:`Decider.step`):
 
 1. **estimate**: one tick of the network in its estimation phase with the executed action
    and the world's measurements (only the :class:`~aicon_lite.drawer.observation.Observation`

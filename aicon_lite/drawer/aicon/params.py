@@ -76,6 +76,8 @@ class DrawerParams(NamedTuple):
     v_pull: float = 0.5                    #: m/s, nominal pull of the unrolled tick (a linearisation point)
     pull_soft: float = 0.05                #: m, the nominal pull fades within this of the target opening
     horizon: int = 2                       #: unrolled ticks
+    view_ticks: float = 25.0               #: a decision values a viewpoint by the information of this many
+                                           #: ticks of looking from it (1: the next tick's alone)
 
 
 DEFAULT = DrawerParams()
