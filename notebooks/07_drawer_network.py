@@ -16,8 +16,9 @@
 # `g(q) = (q − 0.20 m)²` on the drawer's estimated opening `q`. There is no planner and
 # no state machine: every 40 ms the robot moves along the **steepest path gradient** of
 # `g` through a network of recursive estimators. This notebook takes the network apart:
-# its quantities, its paths and the sub-behaviour each path stands for, and the two
-# likelihoods that switch the paths on and off, `p_visible` and `p_grasped`.
+# its quantities, its paths and the sub-behaviour each path stands for, which path is
+# steepest at a few states of a run, the two likelihoods that switch the paths on and
+# off, `p_visible` and `p_grasped`, and a panel that makes interconnections passive.
 #
 # Everything is computed by `aicon_lite.drawer.aicon` (the network: `network.py`, its
 # functions: `components.py`; which path is which behaviour: `behaviours.py`) and drawn
@@ -37,11 +38,12 @@ from aicon_lite.drawer.aicon.controller import prior_belief
 from aicon_lite.drawer.aicon.network import REDUCED, build
 from aicon_lite.drawer.aicon.params import DEFAULT
 from aicon_lite.drawer.env import DrawerEnv
-from aicon_lite.drawer.experiments import condition
+from aicon_lite.drawer.experiments import condition, run_episode
 from aicon_lite.drawer.figures import curves as CV
 from aicon_lite.drawer.figures import network as FN
 from aicon_lite.drawer.perception import detect_handle
 from aicon_lite.drawer.scene import HANDLE_RADIUS
+from aicon_lite.widgets import drawer_panel
 
 net = build()  # the compiled network (two unrolled ticks), cached per process
 
@@ -122,12 +124,58 @@ for b in B.BEHAVIOURS:
 # The representative paths, one per panel:
 
 # %%
-fig, axes = plt.subplots(2, 3, figsize=(18, 8.5))
-for ax, (b, k) in zip(axes.ravel(), reps.items()):
-    FN.draw_drawer_network(path=k, net=net, ax=ax, title=f"{b} (path {k})")
-axes.ravel()[-1].set_axis_off()
+fig = FN.draw_paths(list(reps.values()), net=net, titles=[f"{b} (path {k})" for b, k in reps.items()], ncols=2)
+plt.show()
+
+# %% [markdown]
+# ## Which path is steepest, and when
+#
+# All paths always exist; what changes with the state is their gradient norms. One
+# nominal MuJoCo episode (the loop of `08_drawer_run`), and at one tick in the middle of
+# each of its phases every path's norm, coloured by its behaviour. The steepest one
+# (eq. 4) is outlined: it is the one the robot follows in that tick.
+
+# %%
+sc, target = condition("nominal")
+log = run_episode("aicon", sc, seed=0, target=target, time_limit=20.0)
+print(B.describe_run(log))
+
+# %%
+ts = log.column("t")
+moments = {}
+for t0, t1, b in B.behaviour_timeline(log):
+    moments.setdefault(b, int(np.argmin(np.abs(ts - (t0 + t1) / 2))))
+colors = [B.BEHAVIOUR_COLORS[b] for *_, b in table]
+fig, axes = plt.subplots(len(moments), 1, figsize=(11, 2.1 * len(moments)), sharex=True, squeeze=False)
+for ax, (b, i) in zip(axes[:, 0], moments.items()):
+    tick = log.ticks[i]
+    norms, win = np.maximum(np.asarray(tick["norms"]), 1e-12), int(tick["path"])
+    ax.bar(range(len(norms)), norms, color=colors)
+    ax.bar([win], [norms[win]], color=colors[win], edgecolor="k", linewidth=1.5)
+    ax.set_yscale("log")
+    ax.set_ylim(1e-8, None)
+    ax.set_ylabel("‖gradient‖")
+    ax.set_title(f"t = {tick['t']:.2f} s: steepest path {win}, {B.behaviour(net.paths[win])}", fontsize=9)
+axes[-1, 0].set_xlabel("path index")
+axes[0, 0].legend(handles=[plt.Rectangle((0, 0), 1, 1, color=B.BEHAVIOUR_COLORS[b]) for b in B.BEHAVIOURS],
+                  labels=list(B.BEHAVIOURS), fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False)
 fig.tight_layout()
 plt.show()
+
+# %%
+for b, i in moments.items():
+    tick = log.ticks[i]
+    win = int(tick["path"])
+    print(f"t = {tick['t']:5.2f} s  p_grasped = {tick['p_grasped']:.2f}  p_visible = {tick['p_visible']:.2f}\n"
+          f"   steepest: {table[win][1]}\n   {b}: {B.BEHAVIOUR_TEXT[b]}")
+
+# %% [markdown]
+# The sub-behaviours are not programmed phases: the same 80 products of Jacobians are
+# evaluated every tick, and the likelihoods decide which is largest. Far from the handle
+# `p_grasped` is near zero and so is the pull path's gain (the grasp of the tick
+# before): moving the EE towards the grasp pose, which raises `p_grasped`, is steepest.
+# At the grasp pose only the hand can still raise `p_grasped`; once the handle is held,
+# pulling moves `q` directly.
 
 # %% [markdown]
 # ## `p_visible`: is the handle inside the field of view?
@@ -336,4 +384,35 @@ print(f"centroid vs model: {np.linalg.norm(np.asarray(det.pixel) - px(c)):.1f} p
       f"visible end vs model: {np.linalg.norm(cam.project(np.asarray(det.end_ray)) - end):.1f} px")
 
 # %% [markdown]
-# Next: `08_drawer_run` — the network in closed loop in MuJoCo: which path wins when.
+# ## Try it: the drawer panel
+#
+# The panel runs a short nominal episode and redraws its log after every change. The
+# toggles make the active interconnections passive: `w_cam` (its regime input
+# `p_visible`: the camera's weight no longer depends on where the camera looks) and
+# `p_grasped` (its regime input `Σ_drawer`: the grasp quality no longer depends on how
+# certain the handle is); both together are the `reduced` ablation. `sum` descends the
+# sum of all path gradients instead of the steepest one. The sliders change the handle
+# prior's σ (the mean one σ off; 0.10 m is the *uncertain* condition's prior) and the
+# detector's pixel noise; `bearing` perception drops the visible end of a cut bar.
+# Things to try:
+#
+# - prior σ 0.10 m: `trace Σ_drawer` falls on the way in, long before the grasp;
+# - `w_cam` and `p_grasped` passive: no view-change or visibility path can win;
+# - `sum`: all path gradients at once, no single winner;
+# - the step adaptation off: every step at the speed cap, and the hand dithers.
+
+# %% tags=["nbval-ignore-output"]
+panel = drawer_panel("nominal", seed=0)
+panel.show()
+
+# %% [markdown]
+# Without a live kernel (a static copy of this notebook) the panel above shows its first
+# run as a picture. The sum ablation on the same episode, as a plain figure:
+
+# %%
+fig = panel.static(mode="sum")
+plt.show()
+
+# %% [markdown]
+# Next: `08_drawer_run`: the network in closed loop in MuJoCo, its video, its log, a
+# heavy disturbance and the potential field of fig. 3.

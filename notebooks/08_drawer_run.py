@@ -9,19 +9,19 @@
 # ---
 
 # %% [markdown]
-# # 07 · A full MuJoCo drawer run (paper fig. 4)
+# # 08 · A full MuJoCo drawer run (paper fig. 3)
 #
-# *Paper §V-B.* The network of `06_drawer_network` in closed loop: every 40 ms the
-# controller updates its estimators from the world's **observation** (joint-space
-# proprioception, the hand, the in-hand camera's handle bearing — never the true
-# handle), computes every path gradient of `g = (q − 0.20 m)²` and moves along the
-# steepest (eq. 4). We watch one episode, read its run log (which path won when,
-# `trace Σ_drawer`, `p_visible`, `p_grasped`, the `q` estimate against the true `q`),
-# draw the potential field of fig. 4, take a heavy disturbance, and finally play with
-# the interconnections in a widget panel.
+# *Paper §V-B.* The network of `07_drawer_network` in closed loop. Every 40 ms the
+# controller updates its estimators from the world's **observation** (the arm's joint
+# angles, the hand, the wrist force sensor and the in-hand camera; never the true
+# handle), computes every path gradient of `g(q) = (q − 0.20 m)²` and moves along the
+# steepest one (eq. 4). This notebook watches one episode, reads its run log (which
+# path won when, the `q` estimate against the true `q`, `trace Σ_drawer`, `p_visible`,
+# `p_grasped`), takes the drawer out of the robot's hand (a heavy disturbance), and
+# draws the potential field of fig. 3 from one run.
 #
-# Fast mode (`AICON_FAST=1`, used by the tests): the nominal scenario. Full mode: the
-# *uncertain* scenario (prior off by ~11 cm, σ = 10 cm, pixel and image noise).
+# Fast mode (`AICON_FAST=1`): the *nominal* condition. Full mode: the *uncertain* one
+# (the handle prior off by about 11 cm, σ = 10 cm, pixel and image noise).
 
 # %%
 import tempfile
@@ -32,9 +32,13 @@ import numpy as np
 from IPython.display import Image, Video, display
 
 from aicon_lite import fast_mode
-from aicon_lite.drawer import explain as E
+from aicon_lite.drawer.aicon import behaviours as B
+from aicon_lite.drawer.env import DrawerEnv
 from aicon_lite.drawer.experiments import condition, run_episode
-from aicon_lite.widgets import drawer_panel
+from aicon_lite.drawer.figures import network as FN
+from aicon_lite.drawer.figures import potential as PT
+from aicon_lite.drawer.figures import runs as RU
+from aicon_lite.drawer.render import still
 
 FAST = fast_mode()
 CONDITION = "nominal" if FAST else "uncertain"
@@ -42,83 +46,66 @@ TIME_LIMIT = 20.0 if FAST else 30.0  # simulated s; the run stops earlier once t
 print("condition:", CONDITION, "| time limit:", TIME_LIMIT, "s of simulation")
 
 # %% [markdown]
-# ## One episode, with video
+# ## What the robot sees
 #
-# `run_episode` is the evaluation loop: reset the world, hand the controller the
-# scenario's *prior* (the true closed handle plus the scenario's stated offset),
-# then per tick `controller.step(obs)` → `env.step(twist, hand rate)`. Success: the
-# true opening within 2 cm of 20 cm at the end. The video shows the overview camera
-# with the in-hand camera (what the detector sees) in the corner. (The first call
-# compiles the network: a few seconds.)
+# The world at reset, from an overview camera (for us), with the in-hand camera's
+# 128 × 96 image in the corner (for the robot). The detector finds the handle's orange
+# in that image; the estimator gets the bearing of the blob's centroid, not the pixels.
 
 # %%
-out_dir = Path(tempfile.mkdtemp(prefix="aicon_07_"))
 sc, target = condition(CONDITION)
+env = DrawerEnv(sc, seed=0)
+obs, info = env.reset(0, sc)
+fig, axes = plt.subplots(1, 2, figsize=(12, 4.6), gridspec_kw={"width_ratios": [4, 3]})
+axes[0].imshow(still(env, 640, 480))
+axes[0].set_title("seed 0 at reset: overview, and the in-hand camera (top right)", fontsize=9)
+axes[1].imshow(obs.image)
+if obs.detection.detected:
+    axes[1].plot(*obs.detection.pixel, "x", color="w", ms=10, mew=2)
+axes[1].set_title("the in-hand camera's image; ×: the detected centroid", fontsize=9)
+for ax in axes:
+    ax.set_axis_off()
+fig.tight_layout()
+plt.show()
+env.close()
+
+# %% tags=["nbval-check-output"]
+print("observation fields:", ", ".join(f for f in obs.__dataclass_fields__ if f != "camera"))
+print("handle detected:", obs.detection.detected, "| in-hand image:", obs.image.shape)
+
+# %% [markdown]
+# ## One episode, with video
+#
+# `run_episode` is the loop of the experiments: reset the world, give the controller
+# the condition's *prior* (the true closed handle plus the condition's stated offset),
+# then every tick `controller.step(obs)` and `env.step(twist, hand rate)`. Success: the
+# true opening within 2 cm of 20 cm at the end. (The first run compiles the network,
+# a few seconds; later runs reuse it.)
+
+# %%
+out_dir = Path(tempfile.mkdtemp(prefix="aicon_drawer_run_"))
 log = run_episode("aicon", sc, seed=0, time_limit=TIME_LIMIT, target=target, video=str(out_dir / "run.mp4"),
                   render_every=3)
-print(f"simulated {log.t_end:.1f} s in {log.meta['wall_s']:.1f} s wall")
+print(B.describe_run(log))
+print("reason:", log.reason)
+
+# %% [markdown]
+# The video: the overview with the in-hand camera in the corner, every third tick.
 
 # %% tags=["nbval-ignore-output"]
 video = next(iter(sorted(out_dir.glob("run.*"))))
 display(Video(str(video), embed=True, width=640) if video.suffix == ".mp4" else Image(filename=str(video)))
 
-# %%
-print(E.describe_run(log))
-print("reason:", log.reason)
-
 # %% [markdown]
-# ## The run log: which path was steepest, and why
+# ## Estimates against the truth
 #
-# Top: the behaviour of the winning path in every tick (colours as in notebook 06).
-# Then the true opening and its estimate, the handle uncertainty and the two
-# likelihoods that gate the paths (shaded: the hand truly holds the handle —
-# ground truth, for the reader only).
+# The run log, top to bottom: the behaviour of the steepest path in every tick
+# (colours as in `07`); the true opening and its estimate; the handle's uncertainty;
+# the two likelihoods that switch the paths on and off. Shaded: the hand truly holds the
+# handle (ground truth, drawn for the reader; the controller never sees it).
 
 # %%
-fig = E.plot_run(log)
-plt.show()
-
-# %%
-for t0, t1, b in E.behaviour_timeline(log):
-    print(f"{t0:5.2f} – {t1:5.2f} s  {b}")
-print({b: f"{v:.0%}" for b, v in E.behaviour_shares(log).items()})
-
-# %% [markdown]
-# Reading it: the robot **approaches** (the `p_grasped` path) until the EE is at the
-# grasp pose, **closes the hand** (the `a_hand` path wins once the fingers are around
-# the bar), and **pulls** as soon as `p_grasped` is high — the pull path's gain is the
-# grasp of the tick before, so it wins only after the grasp is real. No phase flag
-# switched anything: the likelihoods changed the path norms. With an uncertain prior
-# (full mode) `trace Σ_drawer` falls tenfold on the way in, before the hand closes: the
-# approach itself changes the viewpoint (the camera rides 6 cm beside the fingers and
-# turns with the hand). The information paths (view change, visibility: a smaller Σ
-# raises the expected grasp quality and lowers the goal's variance term) carry a sizeable
-# gradient from the start, but they win only where approaching is worth little: at the
-# edge of the view, and after the drawer is taken out of the hand (below).
-#
-# The same run by its individual paths (all paths that won at least once):
-
-# %%
-fig, ax = plt.subplots(figsize=(10, 2.6))
-E.plot_path_timeline(log, ax, rows="path")
-ax.set_xlabel("t (s)")
-fig.tight_layout()
-plt.show()
-
-# %% [markdown]
-# Fig. 3 with the steepest path coloured, once per phase of the run (the path that won
-# most often in that phase):
-
-# %%
-segs = E.segment_paths(log)
-ncol = min(3, len(segs))
-nrow = -(-len(segs) // ncol)
-fig, axes = plt.subplots(nrow, ncol, figsize=(6.2 * ncol, 3.9 * nrow), squeeze=False)
-for ax, (t0, t1, b, p) in zip(axes.ravel(), segs):
-    E.draw_drawer_network(path=p, ax=ax, title=f"{t0:.1f}–{t1:.1f} s: {b} (path {p})")
-for ax in axes.ravel()[len(segs):]:
-    ax.set_axis_off()
-fig.tight_layout()
+fig = RU.plot_run(log)
 plt.show()
 
 # %%
@@ -131,100 +118,98 @@ print("trace Σ_drawer at the first grasp is below its start value:", bool(tr[k]
 print("q estimate within 1 cm of the true q at the end:", bool(abs(q_est[-1] - q[-1]) < 0.01))
 
 # %% [markdown]
-# ## The potential field of fig. 4
+# ## The steepest path over time
 #
-# Freeze the controller's belief at a moment of a run, move only the EE position over
-# a grid in the world xz plane (y and orientation as they are), and ask at every grid
-# point: which path is steepest, and where does it send the EE?
-# (`aicon_lite.drawer.potential.field_at`: the same decision as the controller, eq. 4,
-# on the estimator state only). Arrows are the chosen EE direction in xz, coloured by
-# the winning path's behaviour. We use the *uncertain* scenario, where all behaviours
-# appear.
+# Which sub-behaviour won, as phases (a phase must last 5 ticks; shorter flickers join
+# the phase before), and the share of ticks each won:
 
 # %%
-moments = (0.0, 1.5, 5.0, 9.0) if FAST else (0.0, 1.0, 2.5, 5.0, 7.5, 10.0)
-snaps = E.potential_snapshots("uncertain", seed=0, moments=moments, n=11 if FAST else 15)
-labels = log.path_labels
-fig, axes = plt.subplots(1, len(snaps), figsize=(4.6 * len(snaps), 4.6))
-for i, (ax, s) in enumerate(zip(axes, snaps)):
-    E.draw_potential(s, labels, ax, legend=(i == 0))
-fig.suptitle("fig. 4 regenerated: steepest EE direction on an xz grid at moments of one uncertain run", fontsize=10)
+for t0, t1, b in B.behaviour_timeline(log):
+    print(f"{t0:5.2f} – {t1:5.2f} s  {b}")
+print({b: f"{v:.0%}" for b, v in B.behaviour_shares(log).items()})
+
+# %% [markdown]
+# Reading it: the robot **approaches** (a path through `p_grasped`) until the EE is at
+# the grasp pose, **closes the hand** (the `a_hand` path wins once the fingers are around
+# the bar), and **pulls** once `p_grasped` is high: the pull path's gain is the grasp
+# of the tick before, so it wins only after the grasp is real. No phase flag switched
+# anything; the likelihoods changed the path norms.
+#
+# The same run by its individual paths (every path that won at least once):
+
+# %%
+fig, ax = plt.subplots(figsize=(10, 2.6))
+RU.plot_path_timeline(log, ax, rows="path")
+ax.set_xlabel("t (s)")
 fig.tight_layout()
 plt.show()
 
+# %% [markdown]
+# Fig. 4 with the steepest path drawn, once per phase of the run (the path that won
+# most often in that phase):
+
 # %%
-for s in snaps:
-    beh = sorted(set(E.grid_behaviours(s["P"], labels).ravel()))
-    print(f"t = {s['t']:.1f} s: behaviours on the grid: {', '.join(beh)}")
+segs = B.segment_paths(log)
+fig = FN.draw_paths([p for *_, p in segs], titles=[f"{t0:.1f}–{t1:.1f} s: {b} (path {p})" for t0, t1, b, p in segs],
+                    ncols=min(3, len(segs)))
+plt.show()
 
 # %% [markdown]
-# At the start (Σ large) **approach** wins over most of the grid; where the handle
-# would leave the view (the grid's edge, close to the bar) **visibility** wins, and
-# **view change** shows in a cell or two at most (full mode: 20 visibility cells and one
-# view-change cell of 225 at t = 0, none from t = 2.5 s on). As Σ falls, approach takes
-# over the whole grid and
-# its arrows converge on the handle estimate; once grasped, **pull** arrows point along
-# the (estimated) drawer axis everywhere. The field is not fixed: it is recomputed from the estimates every tick,
-# so it changes as the robot learns (the paper's "adaptive potential field").
-#
 # ## A heavy disturbance: the drawer is taken out of the hand
 #
-# In the *heavy-disturbance* scenario, half a second after the grasp (and once the
-# drawer is 5 cm open) the world forces the gripper open and pushes the drawer shut.
-# Nothing in the controller knows about this event; the grasp evidence drops, the
-# handle and `q` covariances are inflated by the lost grasp, `p_grasped` collapses and
-# the steepest path changes: find the handle again, re-grasp, pull (behaviour e of
-# issue 5). Whether this particular seed makes it within the 30 s limit is printed below
-# the figure; `08_experiments` counts over many seeds.
+# In the *heavy-disturbance* condition, shortly after the grasp and once the drawer is a
+# few centimetres open, the world forces the gripper open and pushes the drawer shut.
+# Nothing in the controller knows about this event. The grasp evidence drops,
+# `p_grasped` collapses, the handle and `q` beliefs widen, and the steepest path
+# changes: find the handle again, grasp anew, pull (the paper's behaviour e). Whether
+# this seed makes it within the 30 s limit is printed below the figure;
+# `09_experiments` counts over many seeds.
 
 # %%
 sc_h, target_h = condition("heavy-disturbance")
 heavy = run_episode("aicon", sc_h, seed=0, target=target_h)
-fig = E.plot_run(heavy)
+fig = RU.plot_run(heavy)
 plt.show()
 
 # %%
-print(E.describe_run(heavy))
-print("disturbance happened:", any(t.get("disturbance") for t in heavy.ticks),
-      "| pull phases:", sum(1 for *_, b in E.behaviour_timeline(heavy) if b == "pull"))
+m = B.perception_metrics(heavy)
+print(B.describe_run(heavy))
+print("the disturbance took the handle:", m.regrasped is not None, "| grasped again:", m.regrasped,
+      "| handle seen again before that:", m.seen_before_regrasp)
+print("outcome:", heavy.reason)
 
 # %% [markdown]
-# ## Try it: the drawer panel
+# ## The potential field of fig. 3
 #
-# Toggle the active interconnections between active and passive (`w_cam`: camera →
-# handle, regime `p_visible`; `w_grasp`: EE → handle and joint, regime `p_grasped`;
-# `p_grasped`, `Sigma_kin`: the readers of the handle's uncertainty, regime
-# `Sigma_drawer`), switch steepest / sum, turn the step adaptation off (every step at the
-# speed cap, as in the authors' code, instead of halving a step whose path reverses), and
-# change the handle prior's σ (the mean is one σ off; 0.10 m is the *uncertain* scenario's
-# prior, 0.01 m about the nominal one) and the detector's pixel noise. The result line
-# reports the action's jerk (rms, in units of the caps; notebook 08).
-# Each change re-runs a short episode (a few seconds) and redraws. Things to try:
+# Freeze the controller's belief at a moment of a run, move only the EE position over a
+# grid in the world xz plane (y and orientation as they are) and ask at every grid
+# point: which path is steepest, and where does it send the EE?
+# (`aicon_lite.drawer.figures.potential`: the controller's own decision, eq. 4, on the
+# estimator's state only.) Arrows are the chosen EE direction in xz, coloured by the
+# winning path's behaviour, faint where the gradient is shallow.
 #
-# - prior σ 0.10 m: `trace Σ` falls on the way in, long before the grasp;
-# - `w_grasp` passive: no path runs through `p_grasped` any more — no approach, no grasp;
-# - `w_cam`, `p_grasped` and `Sigma_kin` passive: the `reduced` ablation of
-#   notebook 08 — no view change for information, no visibility behaviour;
-# - `sum`: all path gradients at once — smooth here, and usually fine; it fails where
-#   paths conflict, e.g. after a heavy disturbance it re-grasps before the handle is
-#   re-found and stops short (notebook 08);
-# - `sum` with the step adaptation off: the summed hand gradient flips sign tick by tick
-#   and the hand chatters at full rate (watch the action jerk); the steepest rule without
-#   the adaptation dithers too, but less;
-# - pixel noise up: the triangulation needs more views, and eventually fails.
-
-# %% tags=["nbval-ignore-output"]
-panel = drawer_panel("nominal", seed=0)
-panel.show()
-
-# %% [markdown]
-# Without a live kernel (a static copy of this notebook) the panel above is empty; its
-# first run, as a plain figure:
+# As in the paper, the run is the heavy disturbance above (same seed, so the same run):
+# one panel in the middle of each of its phases, up to seven.
 
 # %%
-fig = panel.render_last()
+moments = [round((t0 + t1) / 2, 2) for t0, t1, _ in B.behaviour_timeline(heavy)][:7]
+snaps = PT.snapshots("heavy-disturbance", seed=0, moments=moments, n=9 if FAST else 15)
+fig = PT.draw_snapshots(snaps, title="fig. 3 regenerated: the steepest EE direction on an xz grid, heavy "
+                                     "disturbance, seed 0")
 plt.show()
 
+# %%
+for s, (t0, t1, b) in zip(snaps, B.behaviour_timeline(heavy)):
+    cells = {x: int((s.B == x).sum()) for x in (*B.BEHAVIOURS, "sum") if (s.B == x).any()}
+    print(f"t = {s.t:5.2f} s (phase: {b:11s}) grid cells by behaviour: {cells}")
+
 # %% [markdown]
-# Next: `08_experiments` — many trials: AICON against the planners (figs. 5c/5d) and
+# The field is not fixed: it is recomputed from the estimates every tick, so it changes
+# as the robot learns and as the world changes (the paper's "adaptive potential
+# field"). Before the grasp, approach arrows converge on the handle estimate; once
+# grasped, pull arrows point along the estimated drawer axis everywhere; after the
+# drawer is taken away, the grid shows whichever behaviour the widened belief makes
+# steepest.
+#
+# Next: `09_experiments`: many trials, AICON against the planners (figs. 5c/5d) and
 # the ablations (fig. 6).

@@ -9,373 +9,270 @@
 # ---
 
 # %% [markdown]
-# # 08 · The experiments (paper figs. 5c, 5d, 6)
+# # 09 · The experiments (paper figs. 5c, 5d, 6)
 #
 # *Paper §V-C/D.* Many trials instead of one: AICON against two planners under
-# uncertainty and disturbances (figs. 5c/5d), and against its own ablations on other
-# start configurations and tasks (fig. 6). All trials run in the MuJoCo drawer world
-# through `aicon_lite.drawer.experiments.evaluate`, the same function as the command
-# line's `python -m aicon_lite.drawer evaluate`: controllers × conditions × trials, in
-# parallel processes, one JSON log per trial, a summary table with 95 % Wilson
-# intervals. Trial `i` of every controller and condition uses seed `i` (paired trials).
+# uncertainty and disturbances (figs. 5c/5d), and against its own ablations (fig. 6).
+# Every trial runs in the MuJoCo drawer world through `aicon_lite.drawer.evaluate`, the
+# same function as the command line's `python -m aicon_lite.drawer evaluate`:
+# controllers × conditions × trials, one JSON log per trial, a summary table with 95 %
+# Wilson intervals. Trial `i` of every controller and condition uses seed `i`, so the
+# trials are paired: the same cabinet pose for every controller.
 #
-# **Sizes.** Fast mode (the tests) runs 2 trials per cell, which shows the machinery and
-# the direction of the effects but proves nothing (2/2 successes has a 95 % interval of
-# [0.34, 1]). Full mode runs 10 per cell. The issue's acceptance numbers need ≥ 100;
-# the commands are at the end.
+# **Sizes.** Fast mode (`AICON_FAST=1`) runs **one trial per cell**: it shows the
+# machinery, and proves nothing. One success in one trial has a 95 % interval that
+# reaches down to a fifth:
+
+# %% tags=["nbval-check-output"]
+from aicon_lite.drawer.experiments import wilson
+
+for k, n in ((1, 1), (10, 10), (95, 100)):
+    lo, hi = wilson(k, n)
+    print(f"{k:3d} of {n:3d}: 95 % Wilson interval [{lo:.2f}, {hi:.2f}]")
+
+# %% [markdown]
+# Full mode runs 10 trials per cell; numbers that count need about 100 (the commands
+# are at the end, and results of such runs are loaded below where they are in
+# `data/drawer/eval/`).
 
 # %%
 import matplotlib.pyplot as plt
 
-from aicon_lite import RESULTS_DIR, fast_mode, results_dir
-from aicon_lite.drawer import explain as E
-from aicon_lite.drawer.experiments import ABLATION_CONDITIONS, CONDITIONS, CONTROLLER_NAMES, summary_table
+from aicon_lite import RESULTS_DIR, fast_mode
+from aicon_lite.drawer.aicon import behaviours as B
+from aicon_lite.drawer.experiments import (ABLATION_CONDITIONS, CONDITIONS, CONTROLLER_NAMES, WORKSPACE_CONDITIONS,
+                                           summary_table)
+from aicon_lite.drawer.figures import results as R
+from aicon_lite.drawer.runlog import RunLog
 
 FAST = fast_mode()
-TRIALS = 2 if FAST else 10
-PLANNERS = [c for c in ("state-space", "belief-space") if c in CONTROLLER_NAMES]
-COMPARE = ["aicon", *PLANNERS]
-CONDS = ["nominal", "uncertain", "heavy-disturbance"] if FAST else list(CONDITIONS)
-ABLATIONS = [c for c in ("aicon", "aicon-sum", "aicon-reduced") if c in CONTROLLER_NAMES]
-ABL_CONDS = ["start-up", "task-open10"] if FAST else list(ABLATION_CONDITIONS)
-ABL_TRIALS = 1 if FAST else 5
-INFO_CONDS = ["heavy-disturbance"] if FAST else ["uncertain", "heavy-disturbance"]
-WORKERS = 1 if FAST else None  # fast: in this kernel (spawning workers costs more than it saves on 2 cores)
-PRECOMPUTED = RESULTS_DIR / "drawer" / "eval"  # optional: full-size results.json written by the commands below
-print("controllers:", COMPARE, "| conditions:", CONDS, "| trials:", TRIALS)
-print("ablations:", ABLATIONS, "| conditions:", ABL_CONDS, "| trials:", ABL_TRIALS)
+TRIALS = 1 if FAST else 10
+WORKERS = 1 if FAST else None  # fast: in this kernel (starting worker processes costs more than it saves)
+PLANNERS = ["state-space", "belief-space"]
+ABLATIONS = ["aicon", "aicon-sum", "aicon-reduced"]
+COMMITTED = RESULTS_DIR / "drawer" / "eval"
+print("controllers:", CONTROLLER_NAMES)
+print("trials per cell:", TRIALS)
 
 
-def trials(name, controllers, conditions, n):
-    """Precomputed full-size results (``data/drawer/eval/NAME``) in full mode if present, else run them."""
-    d = PRECOMPUTED / name
-    if not FAST and (d / "results.json").exists():
-        rows = E.load_results(d)
-        print("loaded", len(rows), "precomputed trials from", d.relative_to(RESULTS_DIR.parent))
-        return rows
-    return E.run_evaluation(controllers, conditions, n, seed=0, workers=WORKERS)[0]
+def run(controllers, conditions, log_every=5):
+    """One evaluation (every controller on every condition, TRIALS seeds); the rows and the folder of trial logs."""
+    return R.run_evaluation(controllers, conditions, TRIALS, seed=0, workers=WORKERS, log_every=log_every)
 
 
 def print_counts(rows, controllers, conditions):
-    counts = E.success_counts(rows)
+    """Successes / trials per cell, one line per controller."""
+    counts = R.success_counts(rows)
     for c in controllers:
-        print(f"{c:13s}", "  ".join(f"{cd} {counts.get((c, cd), (0, 0))[0]}/{counts.get((c, cd), (0, 0))[1]}"
-                                    for cd in conditions))
-
-
-def plot_ablation(rows, conditions, title, path_length=True, controllers=ABLATIONS, jerk="jerk_rms"):
-    """Success (and its Wilson interval), jerk and optionally path length per condition and variant."""
-    fig, axes = plt.subplots(1, 3 if path_length else 2, figsize=(16 if path_length else 11, 3.8))
-    E.plot_success(rows, axes[0], conditions, controllers, title=title)
-    E.plot_metric(rows, jerk, axes[1], conditions, controllers, title="smoothness",
-                  ylabel={"jerk_rms": "jerk rms of the EE command (m/s³)",
-                          "jerk_action": "jerk rms of the action (caps/s²)"}[jerk])
-    if path_length:
-        E.plot_metric(rows, "path_length", axes[2], conditions, controllers, ylabel="EE path length (m)",
-                      title="path length")
-    fig.tight_layout()
-    plt.show()
+        cells = (f"{cd} {counts[(c, cd)][0]}/{counts[(c, cd)][1]}" for cd in conditions if (c, cd) in counts)
+        print(f"{c:15s}", "  ".join(cells))
 
 # %% [markdown]
-# The conditions are scenario files of the world (`data/drawer/*.json`):
+# ## The conditions
+#
+# Each condition is a scenario file of the world (`aicon_lite/data/drawer/*.json`), a
+# distribution: the cabinet pose at least is drawn per seed, so the trials of a cell
+# differ.
 #
 # | condition | what changes |
 # |---|---|
-# | `nominal` | prior within 1 cm, no noise; cabinet pose drawn per seed (±4 cm, ±10°, axis ±5°) |
-# | `uncertain` | prior off by (8, −6, 4) cm with σ = (10, 10, 5) cm, axis off by 11°; pixel, image and FT noise |
-# | `light-disturbance` | at t = 2 s the cabinet moves by (2, 3) cm and 6° within 0.5 s, while the robot approaches |
+# | `nominal` | prior within 1 cm, no noise; cabinet pose per seed (±4 cm, ±8 cm, ±10°, axis tilted up to 5°) |
+# | `uncertain` | prior off by (8, −6, 4) cm with σ = (10, 10, 5) cm, axis off by 11°; pixel, image and force noise |
+# | `light-disturbance` | at t = 2 s the cabinet moves by (2, 3) cm and turns by 6° within 0.5 s |
 # | `heavy-disturbance` | 0.5 s after the grasp the gripper is forced open and the drawer pushed shut |
+# | `start-left`, `start-right`, `start-up` | the arm starts turned away or tilted: the handle out of view, the prior 4 cm off (σ = 3 cm) |
+# | `task-open10`, `task-open30` | the target opening is 10 cm / 30 cm instead of 20 cm |
+# | `task-close` | the drawer starts 20 cm open (the robot is told so); the target is 0: grasp and push it shut |
+# | `workspace` | the cabinet anywhere in the robot's feasible workspace: distance, side, angle, handle height, damping and friction of the slide |
+# | `workspace-uncertain` | the same with a drawn prior error (up to the `uncertain` one) and noise |
+# | `workspace-disturbed` | the same with a light disturbance in 60 % of the draws and, drawn independently, a heavy one in 60 % |
+# | `bearing-uncertain` | the camera gives the bearing of the handle's centroid only (no visible bar end), the prior wide along the line of sight |
 #
-# The planners (`aicon_lite.drawer.baselines`) read the same observation and the same
-# prior and move at the same speed caps:
-# **state-space** plans approach → grasp → pull once from the prior and executes it;
-# **belief-space** first looks from 3 viewpoints (triangulates the handle) and makes 2
-# short exploratory pulls (estimates the axis), then plans and executes. Neither
-# re-plans. (Ours is the scripted equivalent of the plan a belief-space planner finds,
-# not a 67-D belief-space search: planning time is not compared.)
+# The planners (`aicon_lite.drawer.baselines`) read the same observation and prior and
+# move at the same speed caps. **state-space** plans approach → grasp → pull once from
+# the prior and executes it; **belief-space** first looks from 3 viewpoints
+# (triangulates the handle) and makes 2 short exploratory pulls (estimates the axis),
+# then plans and executes. Neither re-plans. (It is the scripted equivalent of the plan a
+# belief-space planner finds, not a search in belief space: planning time is not
+# compared.)
+
+# %%
+print("fig. 5:", CONDITIONS)
+print("fig. 6:", ABLATION_CONDITIONS)
+print("workspace:", WORKSPACE_CONDITIONS)
 
 # %% [markdown]
-# ## Figs. 5c / 5d: AICON vs. the planners
+# ## Figs. 5c / 5d: AICON against the planners
 #
-# (Each trial is an episode of up to 30 s of simulated time, 1–6 s of CPU; the first
-# one also compiles the network. Full mode spreads the trials over all cores.)
+# Each trial is an episode of up to 30 s of simulated time, a few seconds of CPU (a
+# failing trial runs to the limit). Fast mode leaves out the light disturbance.
 
 # %%
-rows = trials("fig5", COMPARE, CONDS, TRIALS)
+FIG5_CONDS = ["nominal", "uncertain", "heavy-disturbance"] if FAST else list(CONDITIONS)
+COMPARE = ["aicon", *PLANNERS]
+rows5, _ = run(COMPARE, FIG5_CONDS)
+print_counts(rows5, COMPARE, FIG5_CONDS)
 
 # %%
-print_counts(rows, COMPARE, CONDS)
-
-# %%
-unc = [c for c in ("nominal", "uncertain") if c in CONDS]
-dis = [c for c in ("nominal", "light-disturbance", "heavy-disturbance") if c in CONDS]
+unc = [c for c in ("nominal", "uncertain") if c in FIG5_CONDS]
+dis = [c for c in ("nominal", "light-disturbance", "heavy-disturbance") if c in FIG5_CONDS]
 fig, axes = plt.subplots(1, 3, figsize=(16, 3.8))
-E.plot_success(rows, axes[0], unc, COMPARE, title="fig. 5c: uncertainty")
-E.plot_success(rows, axes[1], dis, COMPARE, title="fig. 5d: disturbances")
-E.plot_metric(rows, "t_end", axes[2], CONDS, COMPARE, ylabel="time to open (s)", only_success=True,
+R.plot_success(rows5, axes[0], unc, COMPARE, title="fig. 5c: uncertainty", legend=False)
+R.plot_success(rows5, axes[1], dis, COMPARE, title="fig. 5d: disturbances", legend=False)
+R.plot_metric(rows5, "t_end", axes[2], FIG5_CONDS, COMPARE, ylabel="time to open (s)", only_success=True,
               title="time of the successful trials")
 fig.tight_layout()
 plt.show()
 
-# %%
-print(summary_table(rows))
-
 # %% [markdown]
 # What to look for (paper §V-C): AICON keeps its success rate across the conditions;
 # the **belief-space** planner copes with uncertainty (its views triangulate the handle)
-# but not with the heavy disturbance (its plan does not include losing the drawer);
-# the **state-space** planner fails when the prior is wrong. Compare with the counts
-# printed above: with two trials per cell the bars only hint at the effects, and where
-# the simulation differs from the real robot (e.g. how hard the simulated heavy
-# disturbance is on a plan that simply keeps executing) they may not show at all. Run
-# full mode or the commands below for numbers that count.
-# Every failure carries its reason (time limit with the true `q`, a diverging
-# estimator, ...) in the table above and in each trial's JSON log.
+# but not with the heavy disturbance (its plan does not include losing the drawer); the
+# **state-space** planner fails when its prior is wrong. With one trial per cell the bars
+# are single coin flips. Every failure carries its reason (the time limit with the true
+# `q`, a diverging estimator, ...) in the summary table and in each trial's log:
+
+# %%
+print("\n".join(f"{r['controller']} / {r['condition']} / seed {r['seed']}: {r['reason']}" for r in rows5
+                if not r["success"]) or "no failures")
+
+# %% [markdown]
+# ## Fig. 6: the ablations
 #
-# ## Fig. 6: ablations on other starts and tasks
-#
-# `aicon-sum` descends the **sum** of all path gradients instead of the steepest;
+# `aicon-sum` descends the **sum** of all path gradients instead of the steepest one;
 # `aicon-reduced` makes the viewpoint interconnections **passive**: `w_cam` (its regime
-# input `p_visible`) and the readers of the handle's uncertainty `Σ_drawer` (`p_grasped`,
-# `Σ_kin`). Every path through these regime inputs disappears, 89 of 152: no visibility
-# behaviour (b) and no view change for information (a). Of the 63 left, those with a
-# gradient are approach, grasp and pull; the 21 that still pass `Σ_drawer` (into the
-# joint mean, or the handle's own update) have zero gradient by construction. The
-# conditions are defined in `experiments.condition`:
-#
-# | condition | start / task |
-# |---|---|
-# | `start-left`, `start-right` | the arm's first joint turned by +0.6 / -0.45 rad: handle out of view to the side |
-# | `start-up` | the wrist tilted by 0.6 rad: the handle starts below the camera's view |
-# | `task-open10`, `task-open30` | the goal's target is 10 cm / 30 cm instead of 20 cm |
-# | `task-close` | the drawer starts open by 20 cm (the robot is told so); the goal is `q* = 0`: grasp and push it shut |
-#
-# In all three starts the prior is 4 cm off (std 3 cm): the handle must be seen before a
-# grasp can work. Every condition draws the cabinet pose per seed over the nominal range,
-# so the trials of a cell differ (with one fixed pose, 20 trials would be one trial 20 times).
+# input `p_visible`) and `p_grasped`'s reading of the handle's uncertainty
+# (`Σ_drawer`). Every path through a frozen regime input loses its gradient: no
+# visibility behaviour and no view change for information.
 
 # %%
-abl = trials("fig6", ABLATIONS, ABL_CONDS, ABL_TRIALS)
+from aicon_lite.drawer.aicon.network import REDUCED, build
+
+net = build()
+print("reduced: passive", REDUCED, "->", int(net.enabled(REDUCED).sum()), "of", len(net.paths), "paths left")
+kept = {b: sum(1 for p, on in zip(net.paths, net.enabled(REDUCED)) if on and B.behaviour(p) == b) for b in B.BEHAVIOURS}
+print("paths left by behaviour:", kept)
+
+# %% [markdown]
+# The paper runs the ablations on other starts and tasks. Fast mode takes one start
+# with the handle out of view and the heavy disturbance, the one condition in which the
+# robot must find the handle again after it had it; full mode takes all six starts and
+# tasks plus the uncertain and heavy conditions.
 
 # %%
-print_counts(abl, ABLATIONS, ABL_CONDS)
+ABL_CONDS = ["start-up", "heavy-disturbance"] if FAST else [*ABLATION_CONDITIONS, "uncertain", "heavy-disturbance"]
+rows6, dir6 = run(ABLATIONS, ABL_CONDS)
+print_counts(rows6, ABLATIONS, ABL_CONDS)
 
 # %%
-plot_ablation(abl, ABL_CONDS, "fig. 6: success")
+fig, axes = plt.subplots(1, 2, figsize=(12, 3.8))
+R.plot_success(rows6, axes[0], ABL_CONDS, ABLATIONS, title="fig. 6: success", legend=False)
+R.plot_metric(rows6, "jerk_rms", axes[1], ABL_CONDS, ABLATIONS, ylabel="jerk rms of the EE command (m/s³)",
+              title="smoothness")
+fig.tight_layout()
+plt.show()
+
+# %% [markdown]
+# Which behaviours won, per trial: the trial logs (every fifth tick here) name the
+# winning path of each logged tick. The reduced ablation has no perceiving paths left;
+# the sum has no single winner at all.
 
 # %%
-print(summary_table(abl))
+for r in rows6:
+    log = RunLog.load(dir6 / "trials" / f"{r['controller']}__{r['condition']}__{r['seed']}.json")
+    shares = ", ".join(f"{b} {v:.0%}" for b, v in B.behaviour_shares(log).items())
+    print(f"{r['controller']:14s} {r['condition']:18s} seed {r['seed']}: "
+          f"{'success' if r['success'] else 'FAILED '} | {shares}")
 
 # %% [markdown]
 # What to look for (paper §V-D): the full system handles the variations; the **sum**
-# often handles them too, but its motion is jerkier (conflicting path gradients add up
-# and change with every tick: compare the jerk) and it occasionally fails; making an
-# interconnection **passive** costs most where the task needs the behaviour it carried.
-# Again, one trial per cell (fast mode) is a smoke test of the experiment, not a result.
+# blends conflicting path gradients and fails where they conflict (after a heavy
+# disturbance it re-grasps while it still looks for the handle); making the viewpoint
+# interconnections **passive** costs most where the task needs the behaviours they
+# carry, finding the handle again.
 #
-# What our simulation shows at 20 trials per cell (`data/drawer/eval/fig6/summary.md`,
-# loaded above in full mode; every cell draws the cabinet pose per seed): the full
-# system succeeds in 95 % / 100 % / 100 % of the three starts and in all trials of the
-# three tasks (119 of 120; start-left seed 2, which every variant with the step
-# adaptation below fails, is an overconfident depth fix of the rolled camera); `sum` in 114 of 120 (95 / 80 / 100 % on
-# the starts, 95–100 % on the tasks: its other failures stop the pull 2–9 cm short, where
-# summed paths conflict); `reduced` in 119 of 120, with the same successes as the full
-# system trial for trial (109 of the 120 trials end at the identical opening). That is the
-# finding of these conditions: none of them needs information gathering. The approach
-# itself moves the camera (it rides 6 cm beside the fingers and turns with the hand), the
-# handle comes into view on the way, and the information paths, alive but weaker, rarely
-# win (in none of the 1392 ticks logged once per second, against 6.6 % in the heavy
-# disturbance; the 11 trials that end at another opening with `reduced` are start-up ones).
-# The sum is *smoother* than the steepest rule here (jerk rms 8–12 against 15–18 m/s³):
-# eq. 4 moves one action group per tick, so the EE command stops or restarts at the
-# speed cap whenever the hand takes its turn; the sum moves both groups at once and
-# changes direction gradually. The paper reports the opposite for its sum; the next
-# cells show where the difference comes from, and that the paper's finding returns
-# under the paper's own control law.
+# ## The feasible workspace
 #
-# ### Where the steepest rule's jerk comes from
-#
-# One nominal run of each rule, every tick logged. `jerk_sources` charges each step of
-# the EE command to what caused it: the hand starting or stopping (under eq. 4 the hand
-# and the EE twist are separate candidates, so the EE stands still while the hand
-# moves), another path winning, or neither.
+# The paper's conditions place the cabinet in one small region. The `workspace`
+# distributions draw it anywhere the robot can open the drawer at all (where a
+# ground-truth scripted opener succeeds, `aicon_lite.drawer.workspace`), with good and
+# bad priors and with disturbances. A failure here is the controller's, not the
+# geometry's.
 
 # %%
-from aicon_lite.drawer.experiments import condition, run_episode
-from aicon_lite.drawer.runlog import hand_moving
-
-JERK_SEEDS = [0] if FAST else [0, 1, 2]
-nominal_sc, nominal_target = condition("nominal")
-jerk_runs = {(c, s): run_episode(c, nominal_sc, seed=s, target=nominal_target)
-             for c in ("aicon", "aicon-sum") for s in JERK_SEEDS}
-
-for (c, s), log in jerk_runs.items():
-    j = log.jerk_sources()
-    print(f"{c:10s} seed {s}: jerk rms {j['jerk_rms']:5.1f} m/s³ | hand starts/stops {j['hand_switches']:2d} "
-          f"({100 * j['ticks_hand_switch']:.0f} % of ticks) carry {100 * j['share_hand_switch']:.0f} % of the "
-          f"squared jerk | path switches {j['path_switches']:2d} carry {100 * j['share_path_switch']:.0f} % "
-          f"| off the hand's starts/stops: {j['jerk_rms_off_hand']:4.1f} m/s³")
-
-# %% [markdown]
-# The EE command's speed over the run, with the ticks in which the hand moves (at 10 % of
-# its rate cap or more, as `jerk_sources` counts it) shaded:
-
-# %%
-fig, axes = plt.subplots(2, 2, figsize=(12, 5), sharey=True, gridspec_kw={"width_ratios": [2, 1]})
-first_hand = None
-for row, c in zip(axes, ("aicon", "aicon-sum")):
-    log = jerk_runs[(c, JERK_SEEDS[0])]
-    t, moving = log.column("t"), hand_moving(log.column("a_hand"))
-    speed = [sum(x * x for x in tk["a_ee"][:3]) ** 0.5 for tk in log.ticks]
-    first_hand = t[moving.argmax()] if first_hand is None else first_hand  # zoom on aicon's first hand move
-    for ax in row:
-        ax.plot(t, speed, lw=1.0, color="tab:blue", marker="." if ax is row[1] else None, ms=3)
-        ax.fill_between(t, 0, 0.065, where=moving, color="tab:orange", alpha=0.3, step="mid", label="hand moves")
-    row[0].set_ylabel("EE command (m/s)")
-    row[0].set_title(f"{c}, nominal seed {JERK_SEEDS[0]}", fontsize=10)
-    row[1].set_title("zoom: the grasp", fontsize=10)
-    row[1].legend(loc="lower right", fontsize=8)
-for ax in axes[:, 1]:
-    ax.set_xlim(first_hand - 0.4, first_hand + 1.6)
-for ax in axes[1]:
-    ax.set_xlabel("time (s)")
-fig.tight_layout()
+WS_CTRLS = ["aicon"] if FAST else ["aicon", *PLANNERS]
+rows_ws, _ = run(WS_CTRLS, WORKSPACE_CONDITIONS)
+print_counts(rows_ws, WS_CTRLS, WORKSPACE_CONDITIONS)
+R.plot_success(rows_ws, None, WORKSPACE_CONDITIONS, WS_CTRLS, title="the feasible workspace")
 plt.show()
 
 # %% [markdown]
-# Under the steepest rule the hand and the EE take turns near the grasp: each turn stops
-# the EE command from the speed cap (0.06 m/s) to zero in one 40 ms tick and restarts it,
-# and those few ticks carry most of the squared jerk. The sum moves the hand while the
-# EE keeps going (its hand command chatters at a low rate during the approach, below the
-# 10 % that counts as moving). A conflict of path gradients, the paper's reason for a
-# jerky sum, would show as direction changes of the sum's command off those turns.
+# ## Bearing-only perception: does the robot move to see?
 #
-# Every trial logs the breakdown (the summary tables' columns "jerk² at hand
-# starts/stops", "jerk² at path switches" and "jerk rms off hand starts/stops"). Over the
-# committed results: the hand's starts and stops carry 51–68 % of the steepest rule's
-# squared jerk in every cell of figs. 5, 6 and fig6-info (under 4 % of the sum's, 40 % in
-# task-close), path switches another 1–24 % (the sum, descending one function, has none).
-# Off the hand's starts and stops the two rules are close: 9.5–12.8 against
-# 8.4–11.3 m/s³, the steepest rule lower in 148 of the 320 paired trials. So here the sum
-# is smoother because eq. 4 makes the hand and the EE take turns and switches paths at
-# the speed cap; its own conflicting gradients do not make it jerky.
-#
-# ### Without the step adaptation: the paper's control law
-#
-# That sum is smooth because of a piece of ours. Eq. 3 runs at the speed cap, and our
-# controller halves the step of an action part (linear, angular, hand) whenever the
-# same path reverses its direction (`controller.step_scale`, the rule of Rprop); the
-# authors' code moves at constant speed. For the sum, which descends one function, every
-# reversal counts. Its hand gradient is a sum of many small terms of changing sign, so
-# at the cap the hand would chatter open and shut at full rate; the adaptation shrinks
-# those steps, down to as little as 1/32. The `-plain` controllers (`aicon-plain`, `aicon-sum-plain`) leave
-# the adaptation out, everything else equal. One nominal run of each, and of each rule
-# with the adaptation, as above:
+# In `bearing-uncertain` the camera gives only the direction of the handle's centroid,
+# and the prior is wide along the line of sight: one view does not fix the depth, two
+# views from different directions do. `behaviours.perception_metrics` reads a trial's
+# log (every tick here): the share of pre-grasp ticks in which a view-change or
+# visibility path won, and the largest angle between the camera rays of the detections
+# before the grasp (the triangulation baseline).
 
 # %%
-PLAIN = ["aicon-plain", "aicon-sum-plain"]
-plain_runs = {c: run_episode(c, nominal_sc, seed=JERK_SEEDS[0], target=nominal_target) for c in PLAIN}
-step_runs = {c: jerk_runs[(c, JERK_SEEDS[0])] for c in ("aicon", "aicon-sum")} | plain_runs
-for c, log in step_runs.items():
-    m = log.meta["motion"]
-    print(f"{c:16s} {'opened' if log.success else 'FAILED'} in {log.t_end:4.1f} s | jerk rms: EE "
-          f"{m['jerk_rms']:5.1f} m/s³, rotation {m['jerk_rms_ang']:5.1f} rad/s³, hand {m['jerk_rms_hand']:6.0f} /s³ "
-          f"| whole action {m['jerk_action']:5.0f} caps/s²")
+rows_b, dir_b = run(["aicon", "aicon-reduced"], ["bearing-uncertain"], log_every=1)
+for r in rows_b:
+    m = B.perception_metrics(RunLog.load(dir_b / "trials" / f"{r['controller']}__bearing-uncertain__{r['seed']}.json"))
+    print(f"{r['controller']:14s} seed {r['seed']}: {'success' if r['success'] else 'FAILED '} | "
+          f"perceiving paths won {m.perceiving_share:.0%} of {m.pre_grasp_ticks} pre-grasp ticks | baseline "
+          f"{m.baseline_deg:.0f}° | trace Σ_drawer fell {m.trace_fall:.1f}x by the grasp")
 
 # %% [markdown]
-# The hand command of the four runs (1/s; the cap is 2/s):
+# ## Results of full-size runs
+#
+# The commands at the end write `results.json` (one row per trial) and `summary.md`
+# into a folder; those in `data/drawer/eval/` come with the repository. They are the
+# record of the runs that wrote them: rerun a command to measure the code as it is now.
 
 # %%
-fig, axes = plt.subplots(2, 2, figsize=(12, 4.5), sharex=True, sharey=True)
-for ax, (c, log) in zip(axes.T.ravel(), step_runs.items()):
-    ax.plot(log.column("t"), log.column("a_hand"), lw=0.6, color="tab:purple")
-    ax.set_title(f"{c}: hand jerk rms {log.meta['motion']['jerk_rms_hand']:.0f} /s³", fontsize=10)
-for ax in axes[:, 0]:
-    ax.set_ylabel("a_hand (1/s)")
-for ax in axes[1]:
-    ax.set_xlabel("time (s)")
-fig.tight_layout()
-plt.show()
+saved = {d.name: R.load_results(d) for d in sorted(COMMITTED.glob("*")) if (d / "results.json").exists()}
+for name, rows in saved.items():
+    cells = R.success_counts(rows)
+    sizes = sorted({n for _, n in cells.values()})
+    print(f"{name:16s} {len(rows):5d} trials, {len(cells):2d} cells of {'/'.join(map(str, sizes))} trials: "
+          f"{', '.join(sorted({c for c, _ in cells}))}")
 
 # %% [markdown]
-# The same ablation conditions (20 trials per cell) and the nominal, uncertain and
-# heavy-disturbance conditions (100 trials per cell), run with both plain
-# controllers: the committed results of
-# `evaluate --controllers aicon-plain aicon-sum-plain ...` (commands at the end). The
-# jerk here is that of the whole action, each part in units of its cap (linear / 0.06 m/s,
-# angular / 0.15 rad/s, hand / 2 /s), so that a chattering hand or wrist counts:
+# Success per cell, and the jerk of the whole action (each part in units of its speed
+# cap: linear / 0.06 m/s, angular / 0.15 rad/s, hand / 2 /s), so that a chattering hand
+# or wrist counts. `aicon-plain` and `aicon-sum-plain` are the steepest rule and the sum
+# without the controller's step adaptation (every step at the speed cap, as in the
+# paper's control law, eq. 3): there the paper's "jerky" sum can be compared directly.
 
 # %%
-plain_rows = E.load_results(results_dir("drawer", "eval", "fig6-plain")) + E.load_results(results_dir("drawer", "eval", "fig6-plain-info"))
-PLAIN_CONDS = [*ABLATION_CONDITIONS, "nominal", "uncertain", "heavy-disturbance"]
-print_counts(plain_rows, PLAIN, PLAIN_CONDS)
-plot_ablation(plain_rows, PLAIN_CONDS, "without the step adaptation: success", path_length=False,
-              controllers=PLAIN, jerk="jerk_action")
-
-# %%
-print(summary_table(plain_rows))
+for name, rows in saved.items():
+    ctrls = list(dict.fromkeys(r["controller"] for r in rows))
+    conds = list(dict.fromkeys(r["condition"] for r in rows))
+    fig, axes = plt.subplots(1, 2, figsize=(14, 3.6))
+    R.plot_success(rows, axes[0], conds, ctrls, title=f"{name}: success ({len(rows)} trials)", legend=False)
+    R.plot_metric(rows, "jerk_action", axes[1], conds, ctrls, ylabel="action jerk rms (caps/s²)", title="smoothness")
+    fig.tight_layout()
+    plt.show()
 
 # %% [markdown]
-# Without the adaptation the sum is the jerkier rule again, in the hand and the wrist
-# rather than in the EE's travel. Its whole action's jerk is higher in every one of the
-# 420 paired trials (2208–2936 against 1216–2033 caps/s² per cell): its hand chatters
-# (hand jerk 2838–3719 against 406–565 /s³, higher in every pair) and so does its wrist
-# (rotation jerk higher in 392 of the 420 pairs). The EE's linear jerk is not
-# consistently higher (36–56 against 34–43 m/s³ per cell; higher in 157 of the 420
-# pairs: 68 of the 120 start and task pairs, 89 of the 300 others). The paper says only
-# "unstable, jerky behavior", not of which part. And the sum fails more: 112 against
-# 120 of the 120 start and task trials (start-right 60 %), 288 against 294 of the 300
-# nominal, uncertain and heavy-disturbance trials (heavy 89 % against 95 %).
-#
-# The adaptation earns its place in the main controller on its own: it makes both
-# rules' actions smoother, the steepest rule's 3–5 times (402–515 caps/s² per cell),
-# the sum's about 10 times (220–301), and the steepest rule stalls less (the opening
-# still 0 at the time limit in 1 against 3 of the 420 trials: nominal seed 61 ends at
-# the grasp pose with the hand stopped half closed, the EE dithering around the pose;
-# start-left seed 2 goes the other way). Success is otherwise about even (on matched
-# trials 6 failures only without the adaptation, 3 only with it). The sum's jerk was
-# the chatter of reversals, which the adaptation damps, while most of the steepest
-# rule's is the hand and the EE taking turns, which it cannot. So the paper's jerky sum
-# is consistent with what summing does here at constant speed; with a step that shrinks
-# on reversals the sum is the smoother rule (lower action jerk in 315 of the 320 paired
-# trials of fig. 6 and fig6-info) and still fails more.
+# Every row also carries the EE path length, the jerk of the EE command alone, how much
+# of it falls on the ticks where the hand starts or stops, and the failure's reason. The
+# table of one of them:
+
+# %%
+if "fig5" in saved:
+    print(summary_table(saved["fig5"]))
 
 # %% [markdown]
-# ## Ablations where information is needed
+# ## The full-size commands
 #
-# The heavy disturbance of fig. 5 is such a task: the drawer is taken out of the hand,
-# the handle belief and `q` become uncertain, the robot must find the handle again by
-# looking (visibility, view change) and detect the grasp anew. Here the ablations part:
-
-# %%
-info = trials("fig6-info", ABLATIONS, INFO_CONDS, ABL_TRIALS)
-
-# %%
-print_counts(info, ABLATIONS, INFO_CONDS)
-
-# %%
-plot_ablation(info, INFO_CONDS, "ablations where information is needed: success", path_length=False)
-
-# %% [markdown]
-# At 100 trials per cell (`data/drawer/eval/fig6-info/summary.md`): under uncertainty all
-# three variants succeed (100 / 100 / 100 %); under the heavy disturbance the full system
-# succeeds in 98 %, `reduced` in 59 % and `sum` in 51 %. `reduced` has no path that looks
-# for the handle: it re-grasps on the stale belief and its failures end with the opening
-# estimate at 0.19 m and the true one at 0.14 m on average. `sum` blends looking with
-# re-grasping: it re-grasps before the handle is re-localised, and ends with the
-# estimate at 0.20 m but the drawer at 0.17 m. This is the paper's fig. 6 finding (making
-# the interconnections passive "results in sharp performance drops, particularly in
-# tasks requiring view-point adjustment or grasping"; the sum "occasionally" fails), in
-# the one condition of ours that needs the viewpoint interconnections.
-#
-# ## Full-size results
-#
-# The issue's acceptance criteria (≥ 95 % over ≥ 100 trials per condition, baselines and
-# ablations as the paper reports) need the full counts. These commands write
-# `results.json`, `summary.md` and the library's own `fig5cd.png` / `fig6.png`; with
-# `--out data/drawer/eval/fig5`, `.../fig6` and `.../fig6-info` this notebook loads them in full mode
-# instead of re-running (only `results.json` is read; the per-trial logs in `trials/`
-# need not be kept):
+# `--out` into `data/drawer/eval/NAME` replaces the results above; `--log-every 25`
+# keeps every 25th tick in the per-trial logs (`trials/`, which need not be kept). A
+# trial takes a few seconds of CPU (a failing one runs to the 30 s limit), so the first
+# command, 1200 trials, takes about an hour on 2 cores; `--workers` sets the processes,
+# `--dask tcp://HOST:PORT` sends the trials to a Dask cluster.
 #
 #     python -m aicon_lite.drawer evaluate --controllers aicon state-space belief-space \
 #         --conditions nominal uncertain light-disturbance heavy-disturbance \
@@ -392,6 +289,9 @@ plot_ablation(info, INFO_CONDS, "ablations where information is needed: success"
 #     python -m aicon_lite.drawer evaluate --controllers aicon-plain aicon-sum-plain \
 #         --conditions nominal uncertain heavy-disturbance \
 #         --trials 100 --seed 0 --log-every 25 --out data/drawer/eval/fig6-plain-info
-#
-# A trial takes 1–6 s of CPU (a failing one runs to the 30 s time limit), so the first
-# command is about 1200 trials ≈ 30–60 min on 2 cores.
+#     python -m aicon_lite.drawer evaluate --controllers aicon state-space belief-space \
+#         --conditions workspace workspace-uncertain workspace-disturbed \
+#         --trials 100 --seed 0 --log-every 25 --out data/drawer/eval/workspace
+#     python -m aicon_lite.drawer evaluate --controllers aicon aicon-reduced \
+#         --conditions bearing-uncertain --trials 100 --seed 0 --log-every 25 \
+#         --out data/drawer/eval/bearing

@@ -12,6 +12,7 @@ mp4 writer is unavailable or the path ends in ``.gif``.
 from __future__ import annotations
 
 import os
+import warnings
 from pathlib import Path
 
 import mujoco
@@ -127,7 +128,11 @@ class VideoWriter:
     def append(self, frame: np.ndarray) -> None:
         f = np.asarray(frame, dtype=np.uint8)
         if self._w is not None:
-            self._w.append_data(f)
+            with warnings.catch_warnings():
+                # the first frame starts ffmpeg; the child process only execs it, so JAX's
+                # warning about forking a multithreaded process does not apply
+                warnings.filterwarnings("ignore", message=r"os\.fork\(\) was called", category=RuntimeWarning)
+                self._w.append_data(f)
         else:
             self._frames.append(f)
 
