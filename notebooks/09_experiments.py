@@ -37,6 +37,7 @@ for k, n in ((1, 1), (10, 10), (95, 100)):
 
 # %%
 import matplotlib.pyplot as plt
+import numpy as np
 
 from aicon_lite import RESULTS_DIR, fast_mode
 from aicon_lite.drawer.aicon import behaviours as B
@@ -142,8 +143,8 @@ print("\n".join(f"{r['controller']} / {r['condition']} / seed {r['seed']}: {r['r
 # `aicon-sum` descends the **sum** of all path gradients instead of the steepest one;
 # `aicon-reduced` makes the viewpoint interconnections **passive**: `w_cam` (its regime
 # input `p_visible`) and `p_grasped`'s reading of the handle's uncertainty
-# (`Σ_drawer`). Every path through a frozen regime input loses its gradient: no
-# visibility behaviour and no view change for information.
+# (`Σ_drawer`). Every path through a frozen regime input is disabled: no visibility
+# behaviour, and no view change through `p_grasped`.
 
 # %%
 from aicon_lite.drawer.aicon.network import REDUCED, build
@@ -154,6 +155,10 @@ kept = {b: sum(1 for p, on in zip(net.paths, net.enabled(REDUCED)) if on and B.b
 print("paths left by behaviour:", kept)
 
 # %% [markdown]
+# The view-change paths left pass `Σ_drawer` into the handle's or the joint's own
+# update, not into `p_grasped`. The goal reads only the joint's mean, so they carry no
+# gradient: the trial logs below show it (the largest norm each behaviour reached).
+#
 # The paper runs the ablations on other starts and tasks. Fast mode takes one start
 # with the handle out of view and the heavy disturbance, the one condition in which the
 # robot must find the handle again after it had it; full mode takes all six starts and
@@ -178,11 +183,17 @@ plt.show()
 # the sum has no single winner at all.
 
 # %%
+behaviour_of = np.array([B.behaviour(p) for p in net.paths])
 for r in rows6:
     log = RunLog.load(dir6 / "trials" / f"{r['controller']}__{r['condition']}__{r['seed']}.json")
     shares = ", ".join(f"{b} {v:.0%}" for b, v in B.behaviour_shares(log).items())
     print(f"{r['controller']:14s} {r['condition']:18s} seed {r['seed']}: "
-          f"{'success' if r['success'] else 'FAILED '} | {shares}")
+          f"{'success' if r['success'] else 'FAILED '} | won: {shares}")
+    if r["controller"] == "aicon-reduced":
+        norms = np.array([t["norms"] for t in log.ticks])[:, net.enabled(REDUCED)]
+        beh = behaviour_of[net.enabled(REDUCED)]
+        print(f"{'':14s} largest norm of its enabled paths:",
+              ", ".join(f"{b} {norms[:, beh == b].max():.1e}" for b in B.BEHAVIOURS if (beh == b).any()))
 
 # %% [markdown]
 # What to look for (paper §V-D): the full system handles the variations; the **sum**
@@ -223,6 +234,12 @@ for r in rows_b:
     print(f"{r['controller']:14s} seed {r['seed']}: {'success' if r['success'] else 'FAILED '} | "
           f"perceiving paths won {m.perceiving_share:.0%} of {m.pre_grasp_ticks} pre-grasp ticks | baseline "
           f"{m.baseline_deg:.0f}° | trace Σ_drawer fell {m.trace_fall:.1f}x by the grasp")
+
+# %% [markdown]
+# A wide baseline with few or no perceiving ticks means that the approach itself moved
+# the camera enough: it rides 6 cm beside the fingers and turns with the hand, so the
+# handle is seen from changing directions on the way in. The `reduced` ablation cannot
+# choose to look; where it does as well, the task did not need the choice.
 
 # %% [markdown]
 # ## Results of full-size runs
