@@ -71,11 +71,14 @@ napoleon_numpy_docstring = True
 # references to other projects' objects (jax.Array, numpy, ...) are not checked offline.
 nitpicky = True
 nitpick_ignore_regex = [(r"py:.*", r"(?!aicon_lite\.).*")]
-#: Broken references in docstrings of the drawer modules (which are being rewritten, so they
-#: are not edited for the book): each is ignored by name, not the module. Remove an entry when
-#: its docstring is fixed.
+#: Broken references in docstrings of drawer modules that the book does not edit (the drawer
+#: network is being rewritten; the planners belong to the drawer as well): each is ignored by
+#: name, not the module. Remove an entry when its docstring or target is fixed.
 DRAWER_BROKEN_REFERENCES = [
     ("py:func", "aicon_lite.core.ekf_update"),  # drawer/network.py: ekf_update lives in aicon_lite.core.estimators
+    # drawer/controllers.py names drawer/baselines.py's BASELINES, a constant without a doc comment
+    # (so the API reference has no entry for it)
+    ("py:data", "aicon_lite.drawer.baselines.BASELINES"),
 ]
 nitpick_ignore = list(DRAWER_BROKEN_REFERENCES)
 

@@ -469,6 +469,32 @@ def test_video_and_stills(env, tmp_path):
         assert out and all(p.stat().st_size > 0 for p in out)
 
 
+def test_video_is_written_without_a_fork_warning(tmp_path):
+    """From a process in which JAX runs, the mp4 writer starts ffmpeg without running the at-fork
+    hooks (JAX's warns that os.fork() was called), and the file holds every frame at its rate,
+    as ffmpeg itself reads it back; odd sizes are padded, a frame of another size is refused."""
+    import warnings
+
+    import imageio_ffmpeg
+    import jax.numpy as jnp
+
+    from aicon_lite.drawer.render import VideoWriter
+
+    assert float(jnp.ones(3).sum()) == 3.0  # JAX's backend is up, so its at-fork hook is installed
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        with VideoWriter(tmp_path / "v.mp4", fps=20) as w:
+            for k in range(30):
+                w.append(np.full((61, 81, 3), 8 * k, np.uint8))
+    assert not [str(c.message) for c in caught if "fork" in str(c.message)]
+    assert w.path == tmp_path / "v.mp4"
+    frames, seconds = imageio_ffmpeg.count_frames_and_secs(str(w.path))
+    assert frames == 30 and abs(seconds - 1.5) < 0.06, (frames, seconds)
+    with pytest.raises(ValueError, match="same size"), VideoWriter(tmp_path / "bad.mp4") as bad:
+        bad.append(np.zeros((60, 80, 3), np.uint8))
+        bad.append(np.zeros((60, 82, 3), np.uint8))
+
+
 def test_cli_scripted_and_bench(capsys):
     from aicon_lite.drawer.__main__ import SUBCOMMANDS, main
 

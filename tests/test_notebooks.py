@@ -31,11 +31,9 @@ SERIES = [p.with_suffix(".ipynb") for p in build.series()]
 
 #: Notebooks known to write to stderr today, with the cause; each is an expected failure
 #: (strict: once the notebook is clean, the test fails until its entry is removed here).
-KNOWN_STDERR = {
-    "08_drawer_run": "RuntimeWarning 'os.fork() was called ... JAX is multithreaded' when the episode video "
-                     "starts ffmpeg (imageio-ffmpeg starts it with preexec_fn=os.setpgrp, which runs JAX's "
-                     "at-fork hook)",
-}
+#: (None today: the episode video's ffmpeg used to be started with a preexec_fn, which ran JAX's
+#: at-fork warning; aicon_lite.drawer.render now starts it without one.)
+KNOWN_STDERR: dict[str, str] = {}
 
 
 def nbval_env():

@@ -6,7 +6,9 @@ damped-least-squares (DLS) step [Wampler 1986; Nakamura & Hanafusa 1986]:
 
     qdot = J^T (J J^T + lambda^2 I)^-1 v  +  (I - J^+ J) k_null (q_rest - q)
 
-with lambda = 0.01 (project design notes, shared/DESIGN.md §3), raised near singularities
+with lambda = 0.01 (small: along each singular direction the step is the pseudo-inverse's
+scaled by sigma^2 / (sigma^2 + lambda^2), so it departs from it only where a singular
+value sigma comes near lambda), raised near singularities
 (singularity-robust damping, see :func:`dls_velocity`), a null-space pull towards the start
 posture, a joint-speed cap, and clamping so that the integrated target never
 leaves the joint limits (minus a margin).

@@ -5,13 +5,21 @@ software GL, shadows, reflections and multi-sampling cost ~100x the frame time, 
 (geom group 2).  The *overview* renderer keeps shadows and 4x MSAA: it is
 for people, not for the estimator.
 
-Videos: mp4 through ``imageio-ffmpeg`` (a pip wheel that bundles ffmpeg, so a
-fresh machine needs no system ffmpeg), falling back to gif (Pillow) when the
-mp4 writer is unavailable or the path ends in ``.gif``.
+Videos: H.264 mp4 written by the ffmpeg binary that the ``imageio-ffmpeg`` wheel
+bundles (a fresh machine needs no system ffmpeg), falling back to gif (Pillow) when
+that binary is unavailable or the path ends in ``.gif``. ffmpeg is started here with
+``subprocess`` and ``start_new_session=True`` (its own process group, so a Ctrl-C in
+the notebook does not cut the video short), not through imageio's writer: that one
+passes ``preexec_fn=os.setpgrp``, and a ``preexec_fn`` makes Python run the at-fork
+hooks in the parent, among them JAX's, which warns that ``os.fork()`` was called in a
+multithreaded process. Without ``preexec_fn`` the child is started without running
+Python code between fork and exec, so nothing warns.
 """
 from __future__ import annotations
 
 import os
+import subprocess
+import tempfile
 from pathlib import Path
 
 import mujoco
@@ -104,42 +112,108 @@ def side_by_side(overview: np.ndarray, sensor: np.ndarray) -> np.ndarray:
     return out
 
 
+#: seconds ffmpeg may take to finish the file after the last frame, per frame written (and at least 60 s)
+ENCODE_SECONDS_PER_FRAME = 0.5
+
+
+def ffmpeg_exe() -> str | None:
+    """The bundled ffmpeg binary of ``imageio-ffmpeg`` (or ``IMAGEIO_FFMPEG_EXE``), or None without one."""
+    try:
+        import imageio_ffmpeg
+
+        return imageio_ffmpeg.get_ffmpeg_exe()
+    except (ImportError, RuntimeError):
+        return None
+
+
 class VideoWriter:
-    """Append frames, get an mp4 (or gif).  Use as a context manager."""
+    """Append RGB frames, get an mp4 (or a gif). Use as a context manager.
+
+    The mp4 is H.264 in yuv420p with the index at the front (``+faststart``), which
+    every browser plays; frames of odd width or height are padded by one pixel (the
+    chroma subsampling needs even sizes). All frames must have the first frame's size.
+    A failing ffmpeg raises ``RuntimeError`` with what ffmpeg wrote to its stderr.
+    """
 
     def __init__(self, path: str | Path, fps: float = 25.0):
-        import imageio.v2 as iio
-
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.fps = float(fps)
-        self._frames: list[np.ndarray] | None = None
-        self._w = None
-        if self.path.suffix.lower() != ".gif":
-            try:
-                self._w = iio.get_writer(str(self.path), fps=self.fps, codec="libx264",
-                                         quality=7, macro_block_size=8, format="FFMPEG")
-            except Exception:       # no ffmpeg backend: fall back to a gif next to it
-                self.path = self.path.with_suffix(".gif")
-        if self._w is None:
-            self._frames = []
+        if not (self.fps > 0 and np.isfinite(self.fps)):
+            raise ValueError(f"VideoWriter: fps must be a positive number, got {fps!r}")
+        self._exe = ffmpeg_exe() if self.path.suffix.lower() != ".gif" else None
+        if self._exe is None:
+            self.path = self.path.with_suffix(".gif")
+        self._frames: list[np.ndarray] | None = [] if self._exe is None else None
+        self._proc: subprocess.Popen | None = None
+        self._log = None
+        self._shape: tuple[int, ...] | None = None
+        self.frames_written = 0
+
+    def _start(self, height: int, width: int) -> None:
+        cmd = [self._exe, "-y", "-nostdin", "-loglevel", "error",
+               "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{width}x{height}", "-r", f"{self.fps:.6g}", "-i", "-",
+               "-an", "-vcodec", "libx264", "-pix_fmt", "yuv420p", "-crf", "15", "-movflags", "+faststart",
+               str(self.path)]
+        self._log = tempfile.TemporaryFile()
+        self._proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=self._log,
+                                      close_fds=True, start_new_session=True)
+
+    def _ffmpeg_said(self) -> str:
+        self._log.seek(0)
+        return self._log.read().decode(errors="replace").strip()[-2000:] or "(nothing on stderr)"
 
     def append(self, frame: np.ndarray) -> None:
         f = np.asarray(frame, dtype=np.uint8)
-        if self._w is not None:
-            self._w.append_data(f)
-        else:
+        if f.ndim != 3 or f.shape[2] != 3:
+            raise ValueError(f"VideoWriter: a frame must be an RGB image (height, width, 3), got shape {f.shape}")
+        if self._shape is None:
+            self._shape = f.shape
+        elif f.shape != self._shape:
+            raise ValueError(f"VideoWriter: frame {self.frames_written} has shape {f.shape}, the first had "
+                             f"{self._shape}; all frames of a video must have the same size")
+        self.frames_written += 1
+        if self._frames is not None:
             self._frames.append(f)
+            return
+        h, w = f.shape[:2]
+        if h % 2 or w % 2:
+            f = np.pad(f, ((0, h % 2), (0, w % 2), (0, 0)), mode="edge")
+        if self._proc is None:
+            self._start(*f.shape[:2])
+        try:
+            self._proc.stdin.write(np.ascontiguousarray(f).tobytes())
+        except (BrokenPipeError, OSError) as e:
+            self._proc.wait(timeout=10)
+            raise RuntimeError(f"ffmpeg stopped while writing {self.path} (exit {self._proc.returncode}): "
+                               f"{self._ffmpeg_said()}") from e
 
     def close(self) -> Path:
-        if self._w is not None:
-            self._w.close()
-            self._w = None
-        elif self._frames is not None:
+        """Finish the file; returns its path (``.gif`` if no mp4 writer was available)."""
+        if self._proc is not None:
+            proc, self._proc = self._proc, None
+            try:
+                proc.stdin.close()
+            except OSError:
+                pass
+            limit = max(60.0, ENCODE_SECONDS_PER_FRAME * self.frames_written)
+            try:
+                code = proc.wait(timeout=limit)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+                raise RuntimeError(f"ffmpeg did not finish {self.path} within {limit:.0f} s after "
+                                   f"{self.frames_written} frames; stopped it") from None
+            finally:
+                said = self._ffmpeg_said()
+                self._log.close()
+            if code != 0:
+                raise RuntimeError(f"ffmpeg failed on {self.path} (exit {code}): {said}")
+        elif self._frames is not None and self._frames:
             import imageio.v2 as iio
 
             iio.mimsave(str(self.path), self._frames, duration=1.0 / self.fps, loop=0)
-            self._frames = None
+            self._frames = []
         return self.path
 
     def __enter__(self):

@@ -20,9 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
-TARGET = 0.20
-SUCCESS_TOL = 0.02
-SETTLE = 1.0
+TARGET = 0.20       #: m, the default target opening (the paper's 20 cm)
+SUCCESS_TOL = 0.02  #: m, a run succeeds when the true opening ends this close to the target
+SETTLE = 1.0        #: s within the tolerance after which an episode ends early
 
 
 def _f(x, nd: int = 6):

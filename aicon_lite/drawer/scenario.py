@@ -314,7 +314,7 @@ class Scenario:
     drawer_q0: float = 0.0           #: m, opening at reset (0: closed; > 0 for a closing task)
     drawer_damping: float = 10.0     #: N s/m on the slide joint
     drawer_friction: float = 2.5     #: N, dry friction (frictionloss) on the slide
-    target: float = DEFAULT_TARGET   #: m, the opening the task asks for (success: within 2 cm at the end)
+    target: float = DEFAULT_TARGET   #: m, the opening the task asks for; a run succeeds within 2 cm of it
     robot_q0: tuple[float, ...] = DEFAULT_Q0
     camera_width: int = 128
     camera_height: int = 96
