@@ -182,7 +182,7 @@ def test_book_reads_offline_in_a_browser(book, tmp_path):
           f"pages, {videos} video(s); screenshots in {shots}")
     assert not outside, "requests outside localhost:\n" + "\n".join(outside[:20])
     assert not errors, "script errors:\n" + "\n".join(errors[:20])
-    assert videos >= 1, "no video in the book (notebook 07 shows an episode)"
+    assert videos >= 1, "no video in the book (notebook 08 shows an episode)"
     notebook_images = sum(images[f"notebooks/{n}"] for n in book.series)
     assert notebook_images >= len(book.series), images
 

@@ -87,7 +87,8 @@ def evaluate(controllers, conditions, trials: int, seed: int = 0, out: str | Pat
     jobs = jobs_of(controllers, conditions, trials, seed, out, log_every)
     out.mkdir(parents=True, exist_ok=True)
     workers = workers or min(len(jobs), os.cpu_count() or 1)
-    with tqdm(total=len(jobs), desc="trials", disable=quiet) as bar:
+    # quiet: no bar; otherwise tqdm's own default, so that TQDM_DISABLE=1 (a recorded notebook run) applies
+    with tqdm(total=len(jobs), desc="trials", **({"disable": True} if quiet else {})) as bar:
         rows = run_parallel(trial, jobs, workers, dask=dask, progress=lambda n: bar.update(n - bar.n))
     rows.sort(key=lambda r: (r["controller"], r["condition"], r["seed"]))
     (out / "results.json").write_text(json.dumps(rows, indent=1))
