@@ -173,8 +173,7 @@ for s in snaps:
 # drawer is 5 cm open) the world forces the gripper open and pushes the drawer shut.
 # Nothing in the controller knows about this event; the grasp evidence drops, the
 # handle and `q` covariances are inflated by the lost grasp, `p_grasped` collapses and
-# the steepest path changes: find the handle again, re-grasp, pull (behaviour e of
-# issue 5). Whether this particular seed makes it within the 30 s limit is printed below
+# the steepest path changes: find the handle again, re-grasp, pull (the paper's behaviour e). Whether this particular seed makes it within the 30 s limit is printed below
 # the figure; `08_experiments` counts over many seeds.
 
 # %%

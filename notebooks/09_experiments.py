@@ -21,7 +21,7 @@
 #
 # **Sizes.** Fast mode (the tests) runs 2 trials per cell, which shows the machinery and
 # the direction of the effects but proves nothing (2/2 successes has a 95 % interval of
-# [0.34, 1]). Full mode runs 10 per cell. The acceptance numbers need ≥ 100;
+# [0.34, 1]). Full mode runs 10 per cell. A claim about a rate needs ≥ 100 per cell;
 # the commands are at the end.
 
 # %%
@@ -370,8 +370,8 @@ plot_ablation(info, INFO_CONDS, "ablations where information is needed: success"
 #
 # ## Full-size results
 #
-# The acceptance criteria (≥ 95 % over ≥ 100 trials per condition, baselines and
-# ablations as the paper reports) need the full counts. These commands write
+# A rate worth quoting (≥ 100 trials per condition, baselines and
+# ablations as the paper reports) needs the full counts. These commands write
 # `results.json`, `summary.md` and the library's own `fig5cd.png` / `fig6.png`; with
 # `--out data/drawer/eval/fig5`, `.../fig6` and `.../fig6-info` this notebook loads them in full mode
 # instead of re-running (only `results.json` is read; the per-trial logs in `trials/`

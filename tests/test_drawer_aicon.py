@@ -1,4 +1,4 @@
-"""Issue 5: the drawer AICON network and controller on short simulated trajectories.
+"""The drawer AICON network and controller on short simulated trajectories.
 
 Only the observation reaches the controller; ground truth (``Info``) is read here, by the
 test, for checking. ``AICON_FAST`` shrinks counts only.

@@ -1,4 +1,4 @@
-"""The drawer network's measurement updates against independent references (issue 5).
+"""The drawer network's measurement updates against independent references.
 
 * the visible-end bearing and side-cut centroid updates vs the MAP estimate of the same
   Gaussian prior and likelihoods, found by a generic optimiser on numpy code written here;

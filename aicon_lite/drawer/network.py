@@ -1,4 +1,4 @@
-"""The drawer-opening AICON network of paper fig. 3, declared on the core (issue 5).
+"""The drawer-opening AICON network of paper fig. 3, declared on the core
 
 Quantities (per tick ``t``; ``prev`` = tick ``t-1``)::
 
@@ -88,7 +88,7 @@ import numpy as np
 from ..core import Gaussian, Network, ekf_update, prev
 
 TARGET_Q = 0.20            #: m, the goal's opening
-V_MAX, W_MAX = 0.06, 0.15  #: m/s, rad/s: EE speed caps (project design notes, shared/DESIGN.md §3); a_ee is in units of these
+V_MAX, W_MAX = 0.06, 0.15  #: m/s, rad/s: EE speed caps (the world's limits); a_ee is in units of these
 HAND_RATE = 2.0            #: 1/s, hand opening rate for a_hand = 1
 EE_CAPS = jnp.array([V_MAX] * 3 + [W_MAX] * 3)
 DT = 0.04                  #: s, one control tick of the world (25 Hz)
