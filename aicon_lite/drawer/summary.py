@@ -43,10 +43,13 @@ def summary_table(rows) -> str:
     groups: dict = {}
     for r in rows:
         groups.setdefault((r["controller"], r["condition"]), []).append(r)
-    lines = ["| controller | condition | N | success | 95% CI (Wilson) | mean time s | path m | jerk rms "
-             "| jerk² at hand starts/stops | jerk² at path switches | jerk rms off hand starts/stops "
-             "| rotation jerk rms | hand jerk rms | action jerk rms (caps/s²) "
-             "| cos(steepest, sum) < 0.9 |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    # the alignment of steepest and sum is a column only where a controller logged it
+    align = any("align_sum_below_0.9" in r for r in rows)
+    head = ["controller", "condition", "N", "success", "95% CI (Wilson)", "mean time s", "path m", "jerk rms",
+            "jerk² at hand starts/stops", "jerk² at path switches", "jerk rms off hand starts/stops",
+            "rotation jerk rms", "hand jerk rms", "action jerk rms (caps/s²)"] + \
+        (["cos(steepest, sum) < 0.9"] if align else [])
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for (c, cond), rs in sorted(groups.items()):
         k = sum(r["success"] for r in rs)
         lo, hi = wilson(k, len(rs))
@@ -58,7 +61,7 @@ def summary_table(rows) -> str:
         jw, jg, ja = (cell(rs, key, "{:.1f}") for key in ("jerk_rms_ang", "jerk_rms_hand", "jerk_action"))
         al = cell(rs, "align_sum_below_0.9", "{:.1%} of ticks")
         lines.append(f"| {c} | {cond} | {len(rs)} | {k / len(rs):.0%} | [{lo:.2f}, {hi:.2f}] | {t:.1f} | {pl:.2f} "
-                     f"| {j:.2f} | {jh} | {jp} | {jr} | {jw} | {jg} | {ja} | {al} |")
+                     f"| {j:.2f} | {jh} | {jp} | {jr} | {jw} | {jg} | {ja} |" + (f" {al} |" if align else ""))
     fails = [r for r in rows if not r["success"]]
     if fails:
         lines.append("")
