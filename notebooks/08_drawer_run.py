@@ -155,10 +155,12 @@ fig = FN.draw_paths([p for *_, p in segs], titles=[f"{t0:.1f}–{t1:.1f} s: {b} 
 plt.show()
 
 # %% [markdown]
-# ## A heavy disturbance: the drawer is taken out of the hand
+# ## Uncertainty, then a heavy disturbance
 #
-# In the *heavy-disturbance* condition, shortly after the grasp and once the drawer is a
-# few centimetres open, the world forces the gripper open and pushes the drawer shut.
+# The *uncertain-heavy* condition has both: the prior is 10 cm off the handle (the
+# `uncertain` condition's prior and sensor noise), and shortly after the grasp, once the
+# drawer is a few centimetres open, the world forces the gripper open and pushes the
+# drawer shut.
 # Nothing in the controller knows about this event. The grasp evidence drops,
 # `p_grasped` collapses, the handle and `q` beliefs widen, and the steepest path
 # changes: find the handle again, grasp anew, pull (the paper's behaviour e). Whether
@@ -166,7 +168,7 @@ plt.show()
 # `09_experiments` counts over many seeds.
 
 # %%
-sc_h, target_h = condition("heavy-disturbance")
+sc_h, target_h = condition("uncertain-heavy")
 heavy = run_episode("aicon", sc_h, seed=0, target=target_h)
 fig = RU.plot_run(heavy)
 plt.show()
@@ -188,14 +190,15 @@ print("outcome:", heavy.reason)
 # estimator's state only.) Arrows are the chosen EE direction in xz, coloured by the
 # winning path's behaviour, faint where the gradient is shallow.
 #
-# As in the paper, the run is the heavy disturbance above (same seed, so the same run):
+# As in the paper, the run has uncertainty and a heavy disturbance: the one above (same
+# seed, so the same run),
 # one panel in the middle of each of its phases, up to seven.
 
 # %%
 moments = [round((t0 + t1) / 2, 2) for t0, t1, _ in B.behaviour_timeline(heavy)][:7]
-snaps = PT.snapshots("heavy-disturbance", seed=0, moments=moments, n=9 if FAST else 15)
-fig = PT.draw_snapshots(snaps, title="fig. 3 regenerated: the steepest EE direction on an xz grid, heavy "
-                                     "disturbance, seed 0")
+snaps = PT.snapshots("uncertain-heavy", seed=0, moments=moments, n=9 if FAST else 15)
+fig = PT.draw_snapshots(snaps, title="fig. 3 regenerated: the steepest EE direction on an xz grid, uncertain "
+                                     "prior and heavy disturbance, seed 0")
 plt.show()
 
 # %%
@@ -206,7 +209,8 @@ for s, (t0, t1, b) in zip(snaps, B.behaviour_timeline(heavy)):
 # %% [markdown]
 # The field is not fixed: it is recomputed from the estimates every tick, so it changes
 # as the robot learns and as the world changes (the paper's "adaptive potential
-# field"). Before the grasp, approach arrows converge on the handle estimate; once
+# field"). Before the grasp, approach arrows converge on the handle estimate, with
+# view-change cells among them while the belief is still wide (panel a); once
 # grasped, pull arrows point along the estimated drawer axis everywhere; after the
 # drawer is taken away, the grid shows whichever behaviour the widened belief makes
 # steepest.
