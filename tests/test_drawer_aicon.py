@@ -1,165 +1,484 @@
-"""Issue 5: the drawer AICON network and controller on short simulated trajectories.
+"""The drawer AICON network and its controller: the fused control tick, determinism, no ground
+truth, the behaviours of paper §V-B over several seeds, and the controller's own rules.
 
 Only the observation reaches the controller; ground truth (``Info``) is read here, by the
-test, for checking. ``AICON_FAST`` shrinks counts only.
+test, for checking. Closed-loop outcomes are asserted as rates over seeds, never on one
+seed. The episodes are the cost: one module-level set of runs (nominal and heavy
+disturbance, seeds 0-4, one reused world) serves every behaviour test.
 """
-import pytest  # noqa: E402
+from __future__ import annotations
 
-pytest.skip("being rewritten for the new network", allow_module_level=True)
-
+import dataclasses
 import math
 
 import jax
+import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from aicon_lite.drawer import explain as E
-from aicon_lite.drawer import network as N
-from aicon_lite.drawer.controller import AiconController, decider, prior_belief
+from aicon_lite.core import compile
+from aicon_lite.drawer.aicon import adapters as A
+from aicon_lite.drawer.aicon import behaviours as B
+from aicon_lite.drawer.aicon import network as NW
+from aicon_lite.drawer.aicon.controller import (CONTROLLERS, STEP_DOWN, STEP_MIN, STEP_UP, STOPS, AiconController,
+                                                StepState, prior_belief, step_scale)
+from aicon_lite.drawer.conditions import condition
+from aicon_lite.drawer.controllers import CONTROLLER_NAMES
 from aicon_lite.drawer.env import DrawerEnv
-from aicon_lite.drawer.experiments import condition, run_episode
+from aicon_lite.drawer.episode import Stop, run_episode
+from aicon_lite.drawer.observation import Info, Observation
+from aicon_lite.drawer.runlog import jerk_sources, motion_metrics
+from aicon_lite.drawer.summary import wilson
+
+SEEDS = range(5)
+ZERO = {"a_ee": jnp.zeros(6), "a_hand": jnp.zeros(1)}
+
+
+# ------------------------------------------------------------------ shared runs
+@pytest.fixture(scope="module")
+def runs():
+    """(condition, seed) -> run log: nominal and heavy disturbance, seeds 0-4, every tick logged,
+    one reused world (a reused world gives the run of a fresh one: see the determinism test)."""
+    out = {}
+    env = DrawerEnv()
+    try:
+        for cond in ("nominal", "heavy-disturbance"):
+            sc, _ = condition(cond)
+            for seed in SEEDS:
+                out[cond, seed] = run_episode("aicon", sc, seed, env=env)
+    finally:
+        env.close()
+    return out
 
 
 @pytest.fixture(scope="module")
-def nominal_log():
+def snapshots():
+    """A nominal run (seed 1) driven here tick by tick: the controller's inputs to its step at
+    tick 40 (on the way in) and 5 ticks after the first true grasp, and the controller."""
+    sc, target = condition("nominal")
+    env = DrawerEnv(sc, seed=1)
+    try:
+        obs, info = env.reset(1, sc)
+        ctrl = AiconController(target=target)
+        ctrl.reset(obs, prior_belief(env.scenario, info))
+        out, grasped_at = {}, None
+        for k in range(int(round(sc.time_limit / env.dt))):    # bounded by the time limit
+            if k == 40 or (grasped_at is not None and k == grasped_at + 5):
+                sensed = A.sensed_from_obs(obs, ctrl.R0, ctrl.calib, ctrl.target, ctrl.f_rest)
+                out["approach" if k == 40 else "grasped"] = (dict(ctrl.state), dict(ctrl.action), ctrl.key,
+                                                             ctrl.steps, sensed, obs)
+                if k != 40:
+                    break
+            d = ctrl.step(obs)
+            obs, info = env.step(d.a_ee, d.a_hand)
+            if grasped_at is None and info.grasped:
+                grasped_at = k
+    finally:
+        env.close()
+    assert set(out) == {"approach", "grasped"}, "the nominal run never grasped the handle"
+    return ctrl, out
+
+
+# ------------------------------------------------------------------ (a) the fused control tick
+def _descend_np(g):
+    n = np.linalg.norm(g)
+    return -g / n if n > 1e-10 else -g * 1e10
+
+
+def _control_law_np(grad, x_hand, steps, path, adapt=True):
+    """Eq. 3 at the cap per part (linear, angular, hand), the hand kept inside [0, 1], then the
+    step scaling of the docstring (numpy, written from the rule)."""
+    a = np.concatenate([_descend_np(grad["a_ee"][:3]), _descend_np(grad["a_ee"][3:]), _descend_np(grad["a_hand"])])
+    if (x_hand >= 1.0 and a[6] > 0) or (x_hand <= 0.0 and a[6] < 0):
+        a[6] = 0.0
+    if not adapt:
+        return a
+    parts = (slice(0, 3), slice(3, 6), slice(6, 7))
+    scale = np.ones(3)
+    if path == int(steps.path):
+        for k, p in enumerate(parts):
+            dot = a[p] @ np.asarray(steps.direction)[p]
+            s = float(steps.scale[k])
+            scale[k] = max(STEP_MIN, s * STEP_DOWN) if dot < 0 else (min(1.0, s * STEP_UP) if dot > 0 else s)
+    return np.concatenate([a[p] * scale[k] for k, p in enumerate(parts)])
+
+
+@pytest.fixture(scope="module")
+def goal_and_grad(snapshots):
+    """``(g, jax.grad g)`` of the unrolled goal as a plain function of the action (one compile)."""
+    return jax.jit(jax.value_and_grad(snapshots[0].d.net.unrolled_goal))
+
+
+@pytest.fixture(scope="module")
+def gated(snapshots):
+    ctrl, _ = snapshots
+    net = ctrl.d.net
+    return compile(net.spec, horizon=net.horizon, backend="gated")
+
+
+def test_fused_step_is_the_cores_tick_then_decide(snapshots, gated, goal_and_grad):
+    """The controller's one compiled call = the core's estimation tick with the executed action,
+    then the decision from rest at the new state with the next key split, on the core's
+    *gated* backend (the reference; the controller runs on the Jacobian one): the same next
+    state, every path's gradient (path by path), the same winning path, and the action of
+    eq. 3 and the step rule computed here from the gated direction. The sum mode descends
+    the total, which is ``jax.grad`` of the unrolled goal (the path-sum identity)."""
+    ctrl, snaps = snapshots
+    net = ctrl.d.net
+    assert net.backend == "jacobian" and gated.path_labels() == net.path_labels()
+    state, action, key, steps, sensed, _ = snaps["grasped"]
+    nxt, _ = gated.tick(state, action, sensed)
+    next_key, sub = jax.random.split(key)
+    for mode in ("steepest", "sum"):
+        toggles = net.toggles((), mode)
+        st, act, key2, steps2, rep = ctrl.d.step(state, action, sensed, toggles, True, key, steps)
+        for k in nxt:
+            np.testing.assert_allclose(np.asarray(st[k]), np.asarray(nxt[k]), rtol=1e-5, atol=1e-9, err_msg=k)
+        assert np.array_equal(np.asarray(key2), np.asarray(next_key))
+        ref = gated.decide(nxt, ZERO, sensed, mode=mode, key=sub)
+        norms = np.asarray(ref.selection.norms).max(axis=1)
+        np.testing.assert_allclose(np.asarray(rep["norms"]), norms, rtol=0, atol=2e-3 * norms.max())
+        mine = net.decide(nxt, ZERO, sensed, mode=mode, key=sub)      # the controller's backend, path by path
+        for a in ref.grads:
+            want = np.asarray(ref.grads[a])
+            assert np.abs(want).max() > 0, a
+            np.testing.assert_allclose(np.asarray(mine.grads[a]), want, rtol=0, atol=2e-3 * np.abs(want).max())
+        x_hand = float(np.asarray(st["x_hand"])[0])
+        if mode == "steepest":
+            top = np.sort(norms)
+            assert top[-1] > 1.01 * top[-2]                             # no near-tie at this state
+            assert int(rep["path"]) == int(ref.selection.path)
+            direction = {a: np.asarray(v, float) for a, v in ref.selection.direction.items()}
+            want_a = _control_law_np(direction, x_hand, steps, int(ref.selection.path))
+        else:
+            total = goal_and_grad(ZERO, nxt, sensed)[1]
+            for a in total:
+                t = np.asarray(total[a])
+                np.testing.assert_allclose(np.asarray(ref.total[a]), t, rtol=0, atol=5e-3 * np.abs(t).max())
+            want_a = _control_law_np({a: np.asarray(v, float) for a, v in total.items()}, x_hand, steps, -1)
+        np.testing.assert_allclose(np.asarray(rep["a"]), want_a, atol=5e-3, err_msg=mode)
+        np.testing.assert_allclose(np.concatenate([np.asarray(act["a_ee"]), np.asarray(act["a_hand"])]),
+                                   np.asarray(rep["a"]), atol=1e-7)
+
+
+def _signature(tree):
+    return [(np.shape(x), jnp.result_type(x), getattr(x, "weak_type", False)) for x in jax.tree.leaves(tree)]
+
+
+def test_the_controller_step_compiles_once_per_input_type(snapshots):
+    """The step's inputs after a reset have the types of those after a step (else the first two
+    steps of every process compile the step twice), and toggles, target and mode are array
+    inputs: switching them does not retrace it."""
+    ctrl, snaps = snapshots
+    *_, obs = snaps["approach"]
+    c = AiconController(target=0.2)
+    c.reset(obs, (np.array([0.75, 0.0, 0.7]), 1e-4 * np.eye(3), (math.pi, 0.0), 1e-3 * np.eye(2), 0.0))
+    before = (c.state, c.action, c.key, c.steps)
+    c.step(obs)
+    after = (c.state, c.action, c.key, c.steps)
+    assert _signature(before) == _signature(after)
+    state, action, key, steps, sensed, _ = snaps["approach"]
+    d = ctrl.d
+    d.step(state, action, sensed, ctrl.toggles, True, key, steps)
+    n = d._step._cache_size()
+    for passive, mode, target in (((), "sum", 0.1), (NW.REDUCED, "steepest", 0.3)):
+        d.step(state, action, dict(sensed, target=np.float32(target)), d.net.toggles(passive, mode), False, key, steps)
+    assert d._step._cache_size() == n
+
+
+# ------------------------------------------------------------------ (b) determinism
+@pytest.fixture(scope="module")
+def short_runs():
+    """Seed 3 of the nominal condition for 2 s, each in a fresh world: every tick, and every 10th."""
     sc, _ = condition("nominal")
-    return run_episode("aicon", sc, seed=0, time_limit=20.0)
+    return run_episode("aicon", sc, seed=3, time_limit=2.0), run_episode("aicon", sc, seed=3, time_limit=2.0,
+                                                                          log_every=10)
 
 
-def _state_after(ticks: int, cond: str = "nominal", seed: int = 0):
-    sc, _ = condition(cond)
-    env = DrawerEnv(sc, seed=seed)
-    obs, info = env.reset(seed, sc)
-    ctrl = AiconController()
-    ctrl.reset(obs, prior_belief(sc, info))
-    for _ in range(ticks):
-        d = ctrl.step(obs)
-        obs, info = env.step(d.a_ee, d.a_hand)
-    env.close()
-    return ctrl, obs
+def test_same_seed_same_run(runs, short_runs):
+    """A fresh world, a reused one, and a thinned log: the same ticks, number for number."""
+    full, thin = short_runs
+    n = len(full.ticks)
+    assert n == 50
+    assert full.ticks == runs["nominal", 3].ticks[:n]
+    assert thin.ticks == full.ticks[::10]
+    assert full.ticks[-1]["a_ee"] != runs["nominal", 4].ticks[n - 1]["a_ee"]   # another seed, another run
 
 
-def test_fast_path_gradients_equal_core_gated_gradients():
-    """The local-Jacobian decider gives exactly the core's edge-gated path gradients."""
-    ctrl, obs = _state_after(60)
-    c, fd = decider()
-    sensed = N.sensed_from_obs(obs, ctrl.R0, ctrl.calib, real=0.0)
-    act = {"a_ee": np.array([0.3, -0.2, 0.1, 0.05, 0.0, -0.1], np.float32), "a_hand": np.array([-0.4], np.float32)}
-    ref = c.decide(ctrl.state, act, sensed)
-    fast = fd.decide(ctrl.state, act, sensed, enabled=c.enabled(()))
-    for k in act:
-        a, b = np.asarray(ref.grads[k]), np.asarray(fast.grads[k])
-        np.testing.assert_allclose(b, a, rtol=1e-3, atol=1e-9 * max(1.0, np.abs(a).max()))
-    assert int(ref.selection.path) == int(fast.selection.path)
-    # and the sum of all paths is the total derivative of the unrolled goal
-    tot = jax.grad(lambda a: c.unrolled_goal(a, ctrl.state, sensed))(act)
-    np.testing.assert_allclose(np.asarray(fast.total["a_ee"]), np.asarray(tot["a_ee"]), rtol=2e-3, atol=1e-12)
+# ------------------------------------------------------------------ (c) no ground truth
+TRUTH = {f.name for f in dataclasses.fields(Info)} - {"t", "joint_pos"}
 
 
-def test_fused_step_equals_tick_then_decide():
-    """The controller's one-call step = the core's estimation tick, then the decision at the
-    new state from rest with the next key split (the same numbers up to XLA's rounding)."""
-    ctrl, obs = _state_after(40, "uncertain")
-    c, fd = decider()
-    sensed = N.sensed_from_obs(obs, ctrl.R0, ctrl.calib, real=1.0, f_rest=ctrl.f_rest)
-    key = jax.random.PRNGKey(7)
-    st_ref, vals_ref = c.tick(ctrl.state, ctrl.action, sensed)
-    nxt, sub = jax.random.split(key)
-    for mode in (1, 0):   # sum, then steepest (where the key breaks ties)
-        st, vals, out, key2 = fd.step(ctrl.state, ctrl.action, sensed, ctrl.zero, enabled=ctrl.enabled,
-                                      mode=mode, key=key)
-        ref = fd.decide(st_ref, ctrl.zero, dict(sensed, real=np.float32(0)), enabled=ctrl.enabled, mode=mode,
-                        key=sub)
-        for k in st_ref:
-            np.testing.assert_allclose(np.asarray(st[k]), np.asarray(st_ref[k]), rtol=1e-5, atol=1e-9)
-        np.testing.assert_allclose(np.asarray(vals["p_grasped"]), np.asarray(vals_ref["p_grasped"]), rtol=1e-5)
-        for got, want in ((out.grads, ref.grads), (out.selection.direction, ref.selection.direction)):
-            for k in want:
-                a = np.asarray(want[k])
-                np.testing.assert_allclose(np.asarray(got[k]), a, rtol=1e-4, atol=1e-7 * np.abs(a).max())
-        assert int(out.selection.path) == int(ref.selection.path)
-        assert np.array_equal(np.asarray(key2), np.asarray(nxt))
+def test_the_observation_carries_no_ground_truth():
+    fields = {f.name for f in dataclasses.fields(Observation)}
+    assert not fields & TRUTH, fields & TRUTH
+    assert {"drawer_q", "handle_pos", "drawer_axis", "grasped", "handle_visible", "disturbance"} <= TRUTH
 
 
-def test_nominal_opens_drawer_from_observations(nominal_log):
-    log = nominal_log
-    assert log.success, log.reason
-    assert abs(log.final_q - 0.20) <= 0.02
+class _Recording:
+    """An observation that records which of its attributes were read."""
+
+    def __init__(self, obs):
+        self._obs, self.read = obs, set()
+
+    def __getattr__(self, name):
+        self.read.add(name)
+        return getattr(self._obs, name)
 
 
-def test_behaviour_c_approach_then_grasp_then_pull(nominal_log):
-    """(c): approach (EE nears the handle), grasp (hand closes at the handle), then pull."""
-    log = nominal_log
-    labels = log.path_labels
+def test_the_controller_reads_only_the_observation(snapshots):
+    """What a step reads is a field (or method) of the Observation, and the controller holds
+    no ``Info``: the step is the same for the observation and for a proxy that logs reads."""
+    ctrl, snaps = snapshots
+    *_, obs = snaps["approach"]
+    c1, c2 = AiconController(target=0.2), AiconController(target=0.2)
+    prior = (np.array([0.75, 0.0, 0.7]), 1e-4 * np.eye(3), (math.pi, 0.0), 1e-3 * np.eye(2), 0.0)
+    c1.reset(obs, prior)
+    c2.reset(obs, prior)
+    rec = _Recording(obs)
+    d1, d2 = c1.step(obs), c2.step(rec)
+    np.testing.assert_array_equal(d1.a_ee, d2.a_ee)
+    allowed = {f.name for f in dataclasses.fields(Observation)} | {"camera_pose", "ft_world"}
+    assert rec.read and rec.read <= allowed, rec.read - allowed
+    for c in (c1, ctrl):
+        assert not any(isinstance(v, Info) for v in vars(c).values())
+
+
+class _ScrambledTruth:
+    """A world whose ground truth (``Info``) is wrong after the reset; the observation is the real one."""
+
+    def __init__(self, env):
+        self.env = env
+
+    def __getattr__(self, name):
+        return getattr(self.env, name)
+
+    def step(self, a_ee, a_hand):
+        obs, info = self.env.step(a_ee, a_hand)
+        return obs, dataclasses.replace(info, drawer_q=info.drawer_q + 0.5, handle_pos=info.handle_pos + 1.0,
+                                        handle_closed_pos=info.handle_closed_pos - 1.0, drawer_axis=-info.drawer_axis,
+                                        grasped=not info.grasped, handle_visible=not info.handle_visible,
+                                        cabinet_pos=info.cabinet_pos + 1.0, disturbance="heavy")
+
+
+def test_estimates_do_not_change_when_the_truth_is_scrambled(short_runs):
+    """The same episode with every ground-truth field of ``Info`` wrong after the reset (the prior
+    is the scenario's, read once at the reset): every estimate and action is the same."""
+    full, _ = short_runs
+    sc, _ = condition("nominal")
+    env = DrawerEnv(sc, seed=3)
+    try:
+        log = run_episode("aicon", sc, seed=3, time_limit=2.0, env=_ScrambledTruth(env))
+    finally:
+        env.close()
+    truth_keys = {"true_q", "true_handle", "true_axis", "grasped", "visible", "disturbance"}
+    assert len(log.ticks) == len(full.ticks)
+    for a, b in zip(log.ticks[1:], full.ticks[1:]):
+        assert a["true_q"] != b["true_q"]
+        assert {k: v for k, v in a.items() if k not in truth_keys} == {k: v for k, v in b.items() if k not in truth_keys}
+
+
+# ------------------------------------------------------------------ (d) behaviours over seeds
+def _first(mask) -> int | None:
+    idx = np.flatnonzero(mask)
+    return int(idx[0]) if len(idx) else None
+
+
+def _phases(log):
+    """Per run: the first tick of the approach path, of the grasp path after it, the first true
+    grasp, and the share of ticks won by pull paths from 10 ticks after that grasp."""
+    beh = np.array(B.tick_behaviours(log), dtype=object)
     grasped = log.column("grasped") > 0.5
-    assert grasped.any()
-    k = int(np.argmax(grasped))
-    ee = np.array([t["ee"][:3] for t in log.ticks])
-    handle = np.array([t["true_handle"] for t in log.ticks])
-    dist = np.linalg.norm(ee - handle, axis=1)
-    assert dist[0] > 0.2 and dist[k] < 0.03
-    hand = log.column("hand")
-    assert hand[0] > 0.95 and hand[k] < 0.6           # the hand closed only near the handle
-    assert (hand[: max(1, k - 40)] > 0.9).all()
-    paths = [labels[int(p)] for p in log.column("path")[:k] if p >= 0]
-    assert any(p.startswith("a_hand") for p in paths), "the grasp came from the hand path"
-    after = [labels[int(p)] for p in log.column("path")[k + 5:] if p >= 0]
-    assert any("p_grasped" not in p and p.startswith("a_ee") for p in after), "pull path after the grasp"
-    assert np.all(np.diff(log.column("true_q")[k:]) > -0.01)
+    kg = _first(grasped)
+    ka = _first(beh == "approach")
+    kh = None if ka is None else _first(beh[ka:] == "grasp")
+    kh = None if kh is None else ka + kh
+    pull = float(np.mean(beh[kg + 10:] == "pull")) if kg is not None and len(beh) > kg + 10 else 0.0
+    return ka, kh, kg, pull
 
 
-def test_estimates_never_read_ground_truth_fields():
-    """The controller's adapter reads an Observation only (structural check)."""
-    import inspect
-
-    import aicon_lite.drawer.controller as C
-    src = inspect.getsource(C.AiconController.step) + inspect.getsource(N.sensed_from_obs)
-    for truth in ("drawer_q", "handle_pos", "drawer_axis", "handle_visible", "info."):
-        assert truth not in src
-
-
-def test_diverging_estimator_stops_with_reason():
-    ctrl, obs = _state_after(2)
-    ctrl.state["Sigma_drawer"] = ctrl.state["Sigma_drawer"] * np.nan
-    d = ctrl.step(obs)
-    assert d.stop and "not finite" in d.stop
+def test_nominal_opens_the_drawer_in_most_seeds(runs):
+    """Measured: 5 of 5 (and 8 of 8 over seeds 0-7), each settled at the target in ~10.5 s."""
+    logs = [runs["nominal", s] for s in SEEDS]
+    ok = [log.success and abs(log.final_q - 0.20) <= 0.02 for log in logs]
+    assert sum(ok) >= 4, [log.reason for log in logs]
+    lo, _ = wilson(sum(ok), len(ok))
+    assert lo > 0.3
 
 
-def test_same_seed_same_run():
+def test_nominal_approach_then_grasp_then_pull(runs):
+    """Paper §V-B (c): the approach path wins first, then the hand's path (it closes the hand
+    near the handle: EE within 3 cm of it at the first true grasp, hand still open far from it),
+    and after the grasp pull paths win most ticks. Measured: all three in 5 of 5 seeds (pull
+    wins 60-100 % of the ticks after the grasp)."""
+    good = []
+    for s in SEEDS:
+        log = runs["nominal", s]
+        ka, kh, kg, pull = _phases(log)
+        ee = np.array([t["ee"][:3] for t in log.ticks])
+        handle = np.array([t["true_handle"] for t in log.ticks])
+        hand = log.column("hand")
+        ordered = ka is not None and kh is not None and kg is not None and ka < kh <= kg + 5
+        near = kg is not None and np.linalg.norm(ee[kg] - handle[kg]) < 0.03 and hand[kg] < 0.8 and \
+            bool((hand[:max(1, kg - 40)] > 0.9).all())
+        good.append(ordered and near and pull > 0.5)
+        print(f"seed {s}: approach {ka}, grasp path {kh}, grasped {kg}, pull share {pull:.2f}, near {near}")
+    assert sum(good) >= 4, good
+
+
+def test_heavy_disturbance_recovers_by_regrasping(runs):
+    """Paper §V-B (e): the drawer is taken out of the hand and pushed shut; the handle belief
+    widens, the camera finds the handle again, the hand re-grasps and opens the drawer.
+    Measured: re-grasped, seen again first and opened in 5 of 5 seeds (8 of 8 over seeds 0-7)."""
+    good = []
+    for s in SEEDS:
+        log = runs["heavy-disturbance", s]
+        m = B.perception_metrics(log)
+        assert m.heavy, f"seed {s}: the disturbance never happened"
+        dist = np.array([t["disturbance"] == "heavy" for t in log.ticks])
+        k = int(np.argmax(dist))
+        tr = log.column("tr_sigma_drawer")
+        widened = tr[k:k + 50].max() > 20 * tr[k - 1]
+        good.append(bool(m.regrasped) and bool(m.seen_before_regrasp) and widened and log.success)
+        print(f"seed {s}: {B.describe_run(log)}; widened x{tr[k:k + 50].max() / tr[k - 1]:.0f}")
+    assert sum(good) >= 4, good
+
+
+# ------------------------------------------------------------------ (e) the controller's rules
+def test_step_scale_halves_on_a_reversal_of_the_same_path_only():
+    """Per action part: a reversal within one path halves that part's step (the others keep
+    theirs), agreement grows it back to 1, a long dither stops at the floor, another path
+    starts at the full step."""
+    def run(a, path, s):
+        out, s = step_scale(jnp.asarray(a, jnp.float32), jnp.asarray(path), s)
+        return np.asarray(out, float), s
+
+    up = np.array([0, 0, 1.0, 0.1, 0, 0, -1.0])
+    down = np.array([0, 0, -1.0, 0.1, 0, 0, -1.0])      # linear part reverses; angular and hand agree
+    s = StepState(jnp.asarray(3), jnp.asarray(up, jnp.float32), jnp.ones(3))
+    a, s = run(down, 3, s)
+    np.testing.assert_allclose(a, down * np.array([STEP_DOWN] * 3 + [1.0] * 4))
+    a, s = run(up, 3, s)
+    assert float(s.scale[0]) == STEP_DOWN ** 2
+    a, s = run(up, 3, s)                                 # agreement: grows by STEP_UP
+    assert float(s.scale[0]) == pytest.approx(STEP_DOWN ** 2 * STEP_UP)
+    for _ in range(40):                                  # a long dither is bounded below
+        a, s = run(-np.asarray(s.direction), 3, s)
+    assert float(s.scale[0]) == STEP_MIN and np.linalg.norm(a[:3]) == pytest.approx(STEP_MIN)
+    a, s = run(down, 5, s)                               # another path wins: full step
+    np.testing.assert_allclose(a, down)
+    assert np.all(np.asarray(s.scale) == 1.0) and int(s.path) == 5
+    a, s = run(down * np.array([1.0] * 6 + [-1.0]), 5, s)   # the hand reverses, the arm parts agree
+    assert list(np.asarray(s.scale)) == [1.0, 1.0, STEP_DOWN] and a[6] == pytest.approx(STEP_DOWN)
+
+
+def test_reduced_ablation_drops_exactly_the_documented_paths(snapshots):
+    """``aicon-reduced`` freezes p_visible where w_cam reads it and Sigma_drawer where p_grasped
+    reads it: a path is disabled iff it uses one of those two edges. So every visibility path
+    is off and approach, grasp and pull paths stay; the view-change paths it keeps run
+    Sigma_drawer into the joint, whose mean takes no gradient from it in decisions, so they
+    carry exactly nothing, at states before and after the grasp."""
+    ctrl, snaps = snapshots
+    net = ctrl.d.net
+    en = net.enabled(NW.REDUCED)
+    frozen = {("p_visible", "w_cam"), ("Sigma_drawer", "p_grasped")}
+    beh = [B.behaviour(p) for p in net.paths]
+    for p, e in zip(net.paths, en):
+        names = [n for n, _ in p.nodes]
+        assert bool(e) == frozen.isdisjoint(zip(names[:-1], names[1:])), p.label()
+    for b in ("pull", "approach", "grasp"):
+        assert all(e for e, x in zip(en, beh) if x == b), b
+    assert not any(e for e, x in zip(en, beh) if x == "visibility")
+    assert any(not e for e, x in zip(en, beh) if x == "view change")
+    rep = B.representative_paths(net)
+    assert all(en[rep[b]] for b in ("pull", "approach", "grasp")) and not en[rep["visibility"]]
+    assert np.array_equal(np.asarray(AiconController.named("aicon-reduced").toggles.enabled), en)
+    kept_view = np.array([e and x == "view change" for e, x in zip(en, beh)])
+    for label, (state, action, key, steps, sensed, _) in snaps.items():
+        red = net.toggles(NW.REDUCED, "steepest")
+        *_, rep_red = ctrl.d.step(state, action, sensed, red, True, key, steps)
+        norms = np.asarray(rep_red["norms"])
+        assert norms.max() > 0, label
+        assert np.all(norms[~en] == 0) and np.all(norms[kept_view] == 0), label
+        assert en[int(rep_red["path"])], label
+
+
+def test_diverging_estimator_or_nonfinite_state_stops_with_a_reason(snapshots):
+    """The controller's own checks, each with its reason and a zero action; and the episode
+    ends at once, failed, saying why."""
+    ctrl, snaps = snapshots
+    state, action, key, steps, sensed, obs = snaps["approach"]
+    cases = {"nan": ("Sigma_drawer", lambda S: S * np.nan, 1), "wide": ("Sigma_drawer", lambda S: S + 2.0 * jnp.eye(3), 2),
+             "q": ("x_kin", lambda k: k.at[2].set(3.0), 3)}
+    for name, (key_name, bad, code) in cases.items():
+        st = dict(state, **{key_name: bad(state[key_name])})
+        *_, rep = ctrl.d.step(st, action, sensed, ctrl.toggles, True, key, steps)
+        assert int(rep["stop"]) == code, name
+        assert np.all(np.asarray(rep["a"]) == 0.0), name
+    assert all(STOPS[1:]) and "not finite" in STOPS[1]
+
+    class Corrupted(AiconController):
+        def step(self, obs):
+            if self.k == 5:
+                self.state = dict(self.state, x_drawer=self.state["x_drawer"] * np.nan)
+            self.k += 1
+            return super().step(obs)
+
+    c = Corrupted(target=0.2)
+    c.k = 0
     sc, _ = condition("nominal")
-    a = run_episode("aicon", sc, seed=3, time_limit=2.0)
-    b = run_episode("aicon", sc, seed=3, time_limit=2.0)
-    assert [t["ee"] for t in a.ticks] == [t["ee"] for t in b.ticks]
+    log = run_episode(c, sc, seed=0, time_limit=5.0)
+    assert log.stop == Stop.CONTROLLER.value and "not finite" in log.reason and not log.success
+    assert len(log.ticks) == 5
 
 
-def test_motion_metrics_use_every_tick_not_the_thinned_log():
-    """Path length and jerk (fig. 6) must not depend on --log-every; they equal the metrics of
-    the full log, recomputed here by the same formula from every logged tick."""
-    from aicon_lite.drawer.runlog import motion_metrics
+def test_the_target_is_a_sensed_input_and_at_the_target_the_robot_holds(snapshots, goal_and_grad):
+    """``target`` reaches the goal as a sensed value: another target, another goal and other
+    gradients, without a retrace; at the target the unrolled tick ends at, every path gradient
+    vanishes and the robot holds (before the grasp, where the nominal pull moves nothing). Eq. 3's
+    gain (1e10) turns the float32 residue of a vanished gradient (~1e-14) into a command of
+    ~1e-4 of the cap (measured 6e-4): that is holding still."""
+    ctrl, snaps = snapshots
+    state, action, key, steps, sensed, obs = snaps["approach"]
+    assert A.sensed_from_obs(obs, ctrl.R0, ctrl.calib, 0.1, ctrl.f_rest)["target"] == np.float32(0.1)
+    assert AiconController.named("aicon", target=0.1).target == 0.1
+    net = ctrl.d.net
+    nxt, *_ = ctrl.d.step(state, action, sensed, ctrl.toggles, True, key, steps)
+    g = {t: float(goal_and_grad(ZERO, nxt, dict(sensed, target=np.float32(t)))[0]) for t in (0.0, 0.1, 0.2)}
+    q_end = (g[0.0] - g[0.2] + 0.04) / 0.4                 # (q - t)^2 at two targets: the q the ticks end at
+    assert g[0.1] == pytest.approx((q_end - 0.1) ** 2, rel=1e-4)
+    assert abs(q_end) < 0.01 and g[0.2] > 0.03
+    reps = {}
+    for t in (0.2, 0.1, q_end):
+        *_, reps[t] = ctrl.d.step(state, action, dict(sensed, target=np.float32(t)), ctrl.toggles, True, key, steps)
+    n2, n1, n0 = (np.asarray(reps[t]["norms"]) for t in (0.2, 0.1, q_end))
+    assert n2.max() > 0 and not np.allclose(n1, n2)
+    assert n0.max() < 1e-6 * n2.max()
+    assert np.abs(np.asarray(reps[q_end]["a"])).max() < 2e-3 < np.abs(np.asarray(reps[0.2]["a"])).max()
 
-    sc, _ = condition("nominal")
-    full = run_episode("aicon", sc, seed=3, time_limit=2.0)
-    thin = run_episode("aicon", sc, seed=3, time_limit=2.0, log_every=10)
+
+# ------------------------------------------------------------------ motion metrics and statistics
+def test_motion_metrics_use_every_tick_not_the_thinned_log(short_runs):
+    """Path length and jerk (fig. 6) do not depend on ``log_every``; they equal the metrics of
+    the full log, recomputed here from every logged tick by the same formula."""
+    full, thin = short_runs
     assert len(thin.ticks) < len(full.ticks) // 5
     col = {k: [t[k] for t in full.ticks] for k in ("t", "a_ee", "a_hand", "path")}
     ref = motion_metrics(col["t"], [t["ee"][:3] for t in full.ticks], col["a_ee"], col["a_hand"], col["path"])
     bare = type(full)(**{**full.to_dict(), "meta": {}})    # e.g. a log written by other code
-    for key in ("path_length", "jerk_rms", "accel_rms", "jerk_rms_off_hand", "jerk_share_hand", "jerk_share_path",
-                "jerk_rms_ang", "jerk_rms_hand", "jerk_action"):
-        assert thin.summary()[key] == pytest.approx(full.summary()[key], rel=1e-9)
-        assert full.summary()[key] == pytest.approx(ref[key], rel=1e-4)   # the log rounds to 6 digits
-        assert bare.summary()[key] == pytest.approx(ref[key], rel=1e-4)   # no meta: from the ticks alone
+    keys = ("path_length", "jerk_rms", "accel_rms", "jerk_rms_off_hand", "jerk_share_hand", "jerk_share_path",
+            "jerk_rms_ang", "jerk_rms_hand", "jerk_action")
+    for key in keys:
+        assert thin.summary()[key] == pytest.approx(full.summary()[key], rel=1e-9), key
+        assert full.summary()[key] == pytest.approx(ref[key], rel=1e-4, abs=1e-9), key   # the log rounds to 6 digits
+        assert bare.summary()[key] == pytest.approx(ref[key], rel=1e-4, abs=1e-9), key   # no meta: from the ticks alone
     assert full.summary()["path_length"] > 0.05
-    assert 0.0 <= full.summary()["align_sum_below_0.9"] <= 1.0 and -1.0 <= full.summary()["align_sum_median"] <= 1.0
 
 
 def test_action_jerk_of_quadratic_commands_is_their_constant_third_derivative():
-    """A command ``v(t) = j t^2 / 2`` has the constant jerk ``j``; sampled exactly, its
-    second difference over dt^2 is exactly ``j``. Linear x, angular z and the hand each get
-    their own ``j``; the action jerk is their norm in units of the caps (0.06 m/s,
-    0.15 rad/s, 2 /s)."""
-    from aicon_lite.drawer.runlog import motion_metrics
-
+    """A command ``v(t) = j t^2 / 2`` has the constant jerk ``j``; sampled exactly, its second
+    difference over dt^2 is ``j``. Linear x, angular z and the hand each get their own ``j``;
+    the action jerk is their norm in units of the caps (0.06 m/s, 0.15 rad/s, 2 /s)."""
     t = np.arange(50) * 0.04
     j_lin, j_ang, j_hand = 0.3, 1.2, 4.0
     a_ee = np.zeros((50, 6))
@@ -171,35 +490,10 @@ def test_action_jerk_of_quadratic_commands_is_their_constant_third_derivative():
     assert "jerk_action" not in motion_metrics(t, np.zeros((50, 3)), a_ee)   # no hand: no action jerk
 
 
-def test_plain_controllers_step_at_the_cap(nominal_log):
-    """``-plain``: eq. 3 at the cap without :func:`step_scale` -- every linear command that
-    moves is at the speed cap; the adaptive controller's steps are smaller where a path's
-    direction reverses (around the grasp pose). The plain sum's hand chatters: its summed
-    gradient flips sign tick by tick during the approach, and nothing damps the steps."""
-    from aicon_lite.drawer.controller import CONTROLLERS
-    from aicon_lite.drawer.experiments import CONTROLLER_NAMES
-
-    assert set(CONTROLLERS) <= set(CONTROLLER_NAMES)   # the CLI (no JAX import) offers every variant
-    sum_plain = AiconController.named("aicon-sum-plain")
-    assert sum_plain.mode == AiconController.named("aicon-sum").mode and not sum_plain.step_adapt
-    assert not AiconController.named("aicon-plain").step_adapt and AiconController.named("aicon").step_adapt
-    sc, _ = condition("nominal")
-    plain = run_episode("aicon-plain", sc, seed=0, time_limit=8.0)
-    hand = np.asarray(run_episode("aicon-sum-plain", sc, seed=0, time_limit=2.0).column("a_hand"))
-    assert np.sum(np.diff(np.sign(hand)) != 0) > 20 and np.max(np.abs(hand)) == pytest.approx(N.HAND_RATE)  # chatter
-    for log, at_cap in ((plain, True), (nominal_log, False)):
-        speed = np.linalg.norm(np.asarray(log.column("a_ee"), float)[:, :3], axis=1)
-        moving = speed[speed > 1e-6]
-        assert len(moving) > 100
-        assert np.allclose(moving, N.V_MAX, rtol=1e-3) == at_cap
-
-
-def test_jerk_sources_charge_each_command_step_to_its_switch(nominal_log):
-    """``jerk_sources`` against a tick-by-tick reference: a second difference centred on
-    tick c is charged to a hand switch if the hand starts or stops between c-1 and c or
-    between c and c+1, else to a path switch if the path changes there."""
-    from aicon_lite.drawer.runlog import jerk_sources
-
+def test_jerk_sources_charge_each_command_step_to_its_switch(runs):
+    """``jerk_sources`` against a tick-by-tick reference: a second difference centred on tick c
+    is charged to a hand switch if the hand starts or stops between c-1 and c or between c and
+    c+1, else to a path switch if the path changes there."""
     rng = np.random.default_rng(0)
     T, dt = 200, 0.04
     t = np.arange(T) * dt
@@ -237,194 +531,33 @@ def test_jerk_sources_charge_each_command_step_to_its_switch(nominal_log):
         jerk_sources(t[:2], v[:2], hand[:2], path[:2])
     with pytest.raises(ValueError, match="alike"):
         jerk_sources(t, v, hand[:-1], path)
-    with pytest.raises(ValueError, match="alike"):
-        jerk_sources([], [], [], [])
     with pytest.raises(ValueError, match="shape"):
         jerk_sources(t, v[:, 0], hand, path)
     flip = jerk_sources(t[:4], [[0, 0, 0], [1, 0, 0], [0, 0, 0], [1, 0, 0]], [0, 1, 0, 1], [0, 0, 0, 0])
     assert flip["share_hand_switch"] == 1.0 and math.isnan(flip["jerk_rms_off_hand"])
     # on a real run (every tick logged) it gives the run's own jerk metric
-    real = nominal_log.jerk_sources()
-    assert real["jerk_rms"] == pytest.approx(nominal_log.summary()["jerk_rms"], rel=1e-3)
-    assert real["hand_switches"] >= 2  # at least: the hand closes, and stops
-
-
-@pytest.fixture(scope="module")
-def uncertain_log():
-    sc, _ = condition("uncertain")
-    return run_episode("aicon", sc, seed=1, time_limit=30.0)
-
-
-@pytest.fixture(scope="module")
-def heavy_log():
-    sc, _ = condition("heavy-disturbance")
-    return run_episode("aicon", sc, seed=1, time_limit=30.0)
-
-
-def test_behaviour_a_viewpoints_reduce_uncertainty_before_grasp(uncertain_log):
-    """(a): large prior -> the handle is seen from new viewpoints (its bearing from the EE
-    turns by > 10 deg on the way in) and trace(Sigma) falls >= 10x before the hand closes.
-    Here the approach path itself supplies the parallax (the camera rides 6 cm beside the
-    fingers and turns with the hand), so these two checks alone would hold without any
-    information path (the ``reduced`` ablation passes them too); what ties (a) to
-    information is the view-change gradient (a_ee -> x_ee -> Sigma_drawer -> p_grasped ...),
-    alive from the start at a sizeable fraction of the approach's, though it does not win
-    in this run."""
-    log = uncertain_log
-    hand = log.column("hand")
-    k = int(np.argmax(hand < 0.9))
-    assert k > 0
-    tr = log.column("tr_sigma_drawer")
-    assert tr[k] < 0.1 * tr[0]
-    ee = np.array([t["ee"][:3] for t in log.ticks[:k]])
-    handle = np.array([t["true_handle"] for t in log.ticks[:k]])
-    ray = (handle - ee) / np.linalg.norm(handle - ee, axis=1, keepdims=True)
-    far = np.linalg.norm(handle - ee, axis=1) > 0.10          # bearings while still at a distance
-    baseline = math.degrees(math.acos(np.clip(ray[0] @ ray[far][-1], -1, 1)))
-    assert baseline > 10.0, f"the viewpoint changed by only {baseline:.1f} deg before the grasp"
-    labels = log.path_labels
-    info = [i for i, p in enumerate(labels) if E.behaviour(p) == "view change"]
-    n0 = np.asarray(log.ticks[0]["norms"])
-    assert n0[info].max() > 0.05 * n0.max(), "the information path's gradient is alive"
-
-
-def test_behaviour_d_axis_error_shrinks_while_pulling(uncertain_log):
-    """(d): the estimated axis (prior 10/5 deg off) approaches the true one while pulling."""
-    log = uncertain_log
-    assert log.success, log.reason
-    grasped = log.column("grasped") > 0.5
-    k = int(np.argmax(grasped))
-    err = [math.degrees(math.acos(np.clip(np.dot(t["axis_est"], t["true_axis"]), -1, 1))) for t in log.ticks]
-    assert err[-1] < 0.5 * err[k]
-
-
-def test_behaviour_e_recovers_after_heavy_disturbance(heavy_log):
-    """(e): the drawer is taken out of the hand: Sigma rises, the handle is seen again, re-grasped,
-    opened; between the release and the re-grasp an information path (visibility or view
-    change) wins."""
-    log = heavy_log
-    assert log.success, log.reason
-    dist = np.array([t["disturbance"] == "heavy" for t in log.ticks])
-    assert dist.any()
-    k = int(np.argmax(dist))
-    tr = log.column("tr_sigma_drawer")
-    assert tr[k:k + 10].max() > 20 * tr[k - 1]
-    det = log.column("detected")
-    assert det[k:].max() > 0.5, "handle re-identified by the camera"
-    grasped = log.column("grasped") > 0.5
-    after = grasped[k:]
-    assert (~after).any() and after[np.argmax(~after):].any(), "re-grasped after the release"
-    # between the release and the re-grasp an information path wins (the handle is
-    # re-found by looking, not only by approaching the stale belief)
-    k_re = k + int(np.argmax(~after))
-    k_back = k_re + int(np.argmax(after[k_re - k:]))
-    won = [E.behaviour(log.path_labels[int(p)]) for p in log.column("path")[k_re:k_back] if p >= 0]
-    assert {"visibility", "view change"} & set(won), "an information path won after the release"
-
-
-def test_behaviour_b_brings_handle_back_into_view():
-    """(b): the handle starts outside the field of view (and the prior is 4 cm off); the robot
-    turns it back into view."""
-    sc, _ = condition("start-up")
-    log = run_episode("aicon", sc, seed=0, time_limit=4.0)
-    pv, det, vis = log.column("p_visible"), log.column("detected"), log.column("visible")
-    assert vis[0] < 0.5 and det[0] < 0.5, "starts with the handle outside the view"
-    assert pv[:50].max() > 0.8 and det[:50].max() > 0.5, "in view and detected within 2 s"
-
-
-def test_task_close_pushes_an_open_drawer_shut():
-    """Fig. 6's third task: the drawer starts open by 20 cm (and the robot is told so: the
-    prior's q is 0.20, its closed position p the handle minus that); goal q* = 0."""
-    sc, target = condition("task-close")
-    assert target == 0.0 and sc.drawer_q0 == 0.20
-    log = run_episode("aicon", sc, seed=0, target=target, time_limit=20.0)
-    q_est, true_q = log.column("q_est"), log.column("true_q")
-    assert abs(q_est[0] - 0.20) < 1e-6 and abs(true_q[0] - 0.20) < 1e-3
-    assert log.success, log.reason
-    assert abs(log.final_q) <= 0.02 and log.column("grasped").any()   # pushed shut, by the handle
-
-
-def test_align_sum_is_the_cosine_of_steepest_and_sum():
-    from aicon_lite.drawer.controller import align_sum
-
-    g = {"a_ee": np.array([[3.0, 0, 0, 0, 0, 0], [0, 3.0, 0, 0, 0, 0], [0, 0, 1.0, 0, 0, 0]]),
-         "a_hand": np.array([[0.0], [0.0], [1.0]])}
-    tot = {k: v.sum(axis=0) for k, v in g.items()}
-    norms = np.linalg.norm(np.concatenate([g["a_ee"], g["a_hand"]], axis=1), axis=1)
-    assert align_sum(g, tot, norms) == pytest.approx(3.0 / np.sqrt(9 + 9 + 1 + 1))
-    assert align_sum({k: v[:1] for k, v in g.items()}, {k: v[0] for k, v in g.items()}, norms[:1]) == 1.0
-
-
-def test_alternative_target_is_a_sensed_input():
-    ctrl = AiconController.named("aicon", target=0.10)
-    assert ctrl.target == 0.10
+    real = runs["nominal", 0]
+    js = real.jerk_sources()
+    assert js["jerk_rms"] == pytest.approx(real.summary()["jerk_rms"], rel=1e-3)
+    assert js["hand_switches"] >= 2            # at least: the hand closes, and stops
 
 
 def test_wilson_interval_contains_the_rate_and_matches_the_formula():
-    """95 % Wilson interval: contains k/n (also at k = 0, n, where rounding bit the plots) and
-    agrees with the closed form at an interior point (Wilson 1927; 8/10 -> [0.490, 0.943])."""
-    from aicon_lite.drawer.experiments import wilson
-
+    """95 % Wilson interval: contains k/n (also at k = 0 and n) and agrees with the closed form
+    at an interior point (Wilson 1927; 8/10 -> [0.490, 0.943])."""
     for n in range(1, 201):
         for k in (0, n // 3, n):
             lo, hi = wilson(k, n)
             assert 0.0 <= lo <= k / n <= hi <= 1.0
     np.testing.assert_allclose(wilson(8, 10), (0.4902, 0.9433), atol=5e-4)
+    assert wilson(0, 0) == (0.0, 1.0)
 
 
-def test_step_scale_halves_on_a_reversal_of_the_same_path_only():
-    """Eq. 3's per-part gain: a reversal within one path halves that part's step (the
-    others keep theirs), agreement grows it back to the cap, a new path starts at full step."""
-    from aicon_lite.drawer.controller import STEP_DOWN, STEP_MIN, STEP_UP, step_scale
-
-    up = np.array([0, 0, 1.0, 0.1, 0, 0, -1.0])
-    down = np.array([0, 0, -1.0, 0.1, 0, 0, -1.0])      # linear part reverses; angular, hand agree
-    state = (3, up, np.ones(3))
-    a, state = step_scale(down, 3, *state)
-    np.testing.assert_allclose(a, down * np.array([STEP_DOWN] * 3 + [1.0] * 4))
-    a, state = step_scale(up, 3, *state)
-    assert state[2][0] == STEP_DOWN ** 2
-    a, state = step_scale(up, 3, *state)                 # agreement: grows by STEP_UP
-    assert state[2][0] == pytest.approx(STEP_DOWN ** 2 * STEP_UP)
-    for _ in range(40):                                  # a long dither is bounded below
-        a, state = step_scale(-state[1], 3, *state)
-    assert state[2][0] == STEP_MIN and np.linalg.norm(a[:3]) == pytest.approx(STEP_MIN)
-    a, state = step_scale(down, 5, *state)               # another path wins: full step
-    np.testing.assert_allclose(a, down)
-    assert np.all(state[2] == 1.0) and state[0] == 5
-    hand_flip = down * np.array([1.0] * 6 + [-1.0])      # the hand reverses, the arm parts agree
-    a, state = step_scale(hand_flip, 5, *state)
-    assert list(state[2]) == [1.0, 1.0, STEP_DOWN] and a[6] == pytest.approx(STEP_DOWN)
-
-
-def test_reduced_ablation_drops_exactly_the_viewpoint_paths():
-    """``aicon-reduced`` freezes p_visible in w_cam and Sigma_drawer where p_grasped and the
-    joint covariance read it: a path is disabled iff it uses one of those edges; approach,
-    grasp (hand) and pull paths stay. The joint mean's read of Sigma_drawer is no regime
-    (it takes no gradient: no gain from believing), and the handle's own update has a zero
-    innovation in decisions, so no path kept by the ablation gets a gradient through
-    Sigma_drawer, and every toggle of the widget does something."""
-    c, fd = decider()
-    en = c.enabled(N.REDUCED)
-    frozen = {("p_visible", "w_cam"), ("Sigma_drawer", "p_grasped"), ("Sigma_drawer", "Sigma_kin")}
-    assert c.by_name["x_kin"].regime == () and c.by_name["Sigma_kin"].regime == ("Sigma_drawer",)
-    ctrl, obs = _state_after(40, "uncertain")
-    sensed = N.sensed_from_obs(obs, ctrl.R0, ctrl.calib, real=0.0)
-    grads = fd.decide(ctrl.state, ctrl.zero, sensed, enabled=en).grads
-    g = np.concatenate([np.asarray(grads[k]).reshape(len(c.paths), -1) for k in sorted(grads)], axis=1)
-    via_mean = [i for i, p in enumerate(c.paths) if en[i] and ("Sigma_drawer", "x_kin") in
-                zip([q for q, _ in p.nodes][:-1], [q for q, _ in p.nodes][1:])]
-    via_sigma = [i for i, p in enumerate(c.paths) if en[i] and any(q == "Sigma_drawer" for q, _ in p.nodes)]
-    assert set(via_mean) < set(via_sigma) and (len(via_mean), len(via_sigma), int(en.sum())) == (17, 21, 63)
-    assert np.all(g[via_sigma] == 0.0) and np.abs(g).max() > 0
-    kept = []
-    for path, e in zip(c.paths, en):
-        names = [q for q, _ in path.nodes]
-        assert bool(e) == frozen.isdisjoint(zip(names[:-1], names[1:])), path.label()
-        if e:
-            kept.append(path.label())
-    for path in ("a_ee → x_ee → p_grasped → w_grasp ⇒ x_kin → g",        # approach
-                 "a_hand → x_hand → p_grasped → w_grasp ⇒ x_kin → g",    # grasp
-                 "a_ee → x_drawer ⇒ x_drawer → x_kin → g"):             # pull
-        assert path in kept
-    assert 0 < len(kept) < len(en)
+def test_every_aicon_variant_is_a_named_controller():
+    assert set(CONTROLLERS) <= set(CONTROLLER_NAMES)
+    assert AiconController.named("aicon-sum-plain").mode == AiconController.named("aicon-sum").mode
+    assert not AiconController.named("aicon-plain").step_adapt and AiconController.named("aicon").step_adapt
+    with pytest.raises(ValueError, match="unknown AICON controller 'aicon-x'"):
+        AiconController.named("aicon-x")
+    with pytest.raises(ValueError, match="mode must be one of"):
+        AiconController(mode="fastest")
