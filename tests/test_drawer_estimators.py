@@ -332,7 +332,8 @@ def test_fused_increments_equal_the_batch_information_form_update():
         post = Gaussian(jnp.asarray(y_post, jnp.float32), jnp.asarray(Py_post, jnp.float32))
         gain, di = E.information_increment(pred, post)
         Ri = np.linalg.inv(R)
-        np.testing.assert_allclose(np.asarray(gain), Cm.T @ Ri @ Cm, rtol=2e-3, atol=2e-3 * np.abs(Cm.T @ Ri @ Cm).max())
+        M = Cm.T @ Ri @ Cm
+        np.testing.assert_allclose(np.asarray(gain), M, rtol=2e-3, atol=2e-3 * np.abs(M).max())
         np.testing.assert_allclose(np.asarray(di), Cm.T @ Ri @ z, rtol=2e-3, atol=2e-3 * np.abs(Cm.T @ Ri @ z).max())
         g = E.fuse_increment(g, h, gain, di, post.mean)
         Y, b = Y + Am.T @ Cm.T @ Ri @ Cm @ Am, b + Am.T @ Cm.T @ Ri @ z
@@ -432,7 +433,7 @@ def test_robust_fuse_increment_widens_only_what_may_have_moved():
         if contradicted:
             assert got[0][2] - k[2] > 0.9 * off[1] and plain[0][2] - k[2] < 0.7 * off[1]   # p follows the handle
             assert abs(got[0][0] - k[0]) < 0.002                                       # q does not
-            assert np.trace(got[1][1:, 1:]) > np.trace(plain[1][1:, 1:])                # less sure than the naive fusion
+            assert np.trace(got[1][1:, 1:]) > np.trace(plain[1][1:, 1:])       # less sure than the naive fusion
         else:
             np.testing.assert_allclose(got[0], plain[0], atol=1e-7)
             np.testing.assert_allclose(got[1], plain[1], rtol=1e-5, atol=1e-12)
