@@ -37,7 +37,7 @@ SENSOR_DOC = {"z_ee": "proprioception: TCP pose", "z_hand": "hand: command, fing
 HIDDEN = ("calib", "target")
 #: node positions of the drawing (x to the right, y up; data units)
 LAYOUT = {
-    "z_hand": (0.0, 4.4), "a_hand": (0.0, 3.2), "z_ft": (0.0, 2.0), "a_ee": (0.0, 0.6), "z_ee": (0.0, -0.6),
+    "z_hand": (0.0, 4.6), "a_hand": (0.0, 3.3), "z_ft": (0.0, 2.0), "a_ee": (0.0, 0.7), "z_ee": (0.0, -0.6),
     "z_rgb": (0.0, -2.6),
     "x_hand": (1.6, 3.2), "x_ee": (1.6, -0.6),
     "p_grasped": (3.3, 2.5), "w_grasp": (5.0, 3.6), "p_visible": (3.0, -1.6), "w_cam": (4.3, -2.6),
