@@ -154,3 +154,11 @@ def test_scripted_opener_succeeds_in_the_paper_conditions(opener_outcomes):
     fails = [(r["scenario"], s, why) for r in opener_outcomes[1] for s, why in r["failures"]]
     assert len(opener_outcomes[1]) == len(CONDITIONS + ABLATION_CONDITIONS)
     assert not fails, fails
+
+
+def test_a_shipped_name_is_found_beside_a_folder_of_that_name(tmp_path, monkeypatch):
+    """``evaluate --out workspace`` creates a folder named like a shipped distribution; the name still loads it."""
+    from aicon_lite.drawer.scenario import load_scenario
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "workspace").mkdir()
+    assert load_scenario("workspace").name == "workspace"

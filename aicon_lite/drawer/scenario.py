@@ -493,7 +493,7 @@ def _from_dict(cls, d: dict, prefix: str):
 def load_scenario(name_or_path: str | Path) -> Scenario:
     """Load a shipped scenario by short name (``aicon_lite/data/drawer/<name>.json``), or any JSON file by path."""
     p = Path(name_or_path)
-    if not p.suffix and not p.exists():
+    if not p.suffix and not p.is_file():   # a bare name is a shipped scenario unless a file of that name exists
         shipped = DATA_DIR / f"{name_or_path}.json"
         if not shipped.exists():
             raise ValueError(f"{name_or_path}: no such scenario file, and not a shipped scenario "
