@@ -191,7 +191,7 @@ class AiconController:
         self.state = {k: jnp.asarray(v) for k, v in A.initial_state(obs, mean, cov, axis, axis_cov, q0).items()}
         self.action = {"a_ee": jnp.zeros(6), "a_hand": jnp.zeros(1)}
         self.key = jax.random.PRNGKey(self.seed)
-        self.steps = StepState(jnp.asarray(-2), jnp.zeros(7), jnp.ones(3))
+        self.steps = StepState(jnp.asarray(-2, jnp.int32), jnp.zeros(7), jnp.ones(3))  # typed as the step returns it: no retrace
 
     def step(self, obs) -> Decision:
         sensed = A.sensed_from_obs(obs, self.R0, self.calib, self.target, self.f_rest)
