@@ -152,8 +152,8 @@ def course(tmp_path_factory):
     return course, grades
 
 
-def test_at_least_four_assignments():
-    assert len(NAMES) >= 4, NAMES
+def test_at_least_five_assignments():
+    assert len(NAMES) >= 5, NAMES
 
 
 @pytest.mark.parametrize("name", NAMES)

@@ -341,15 +341,16 @@ def path_norms(net, x, sigma, x_ee=X_EE, passive=()):
 
 
 def look(net, x, sigma=0.05, x_ee=X_EE, passive=(), ticks=20, gain=2000.0, max_step=0.5):
-    """Closed loop (eqs. 3-4) with the belief held: ticks until the handle's centre is in view (None: never)."""
+    """Closed loop (eqs. 3-4) with the belief held: ticks until the handle's centre is in view (None: not within
+    ``ticks``; the belief is not updated, as if no bearing came until then)."""
     a, S = jnp.zeros(6), sigma ** 2 * jnp.eye(3)
     toggles = net.toggles(passive)
-    for t in range(ticks):
+    for t in range(ticks + 1):
+        if outside(x, x_ee) < 0 and float(angles(x, x_ee)[2]) > DEFAULT.front_min:
+            return t
         d = net.decide({"x_ee": x_ee, "x_drawer": x, "Sigma_drawer": S}, {"a_ee": jnp.zeros(6)}, {"calib": CALIB},
                        enabled=toggles.enabled, flags=toggles.flags)
         a, x_ee = _move(a, x_ee, d.selection.direction["a_ee"], gain, max_step)
-        if outside(x, x_ee) < 0 and float(angles(x, x_ee)[2]) > DEFAULT.front_min:
-            return t + 1
     return None
 
 
@@ -417,7 +418,7 @@ for name, (ax, ay) in states.items():
 #
 # | state | `p_visible` | visibility | view change | passive: view change | look | passive look |
 # |---|---|---|---|---|---|---|
-# | in view | 0.970 | 0 | 6.3e-05 | 6.3e-05 | 1 | 1 |
+# | in view | 0.970 | 0 | 6.3e-05 | 6.3e-05 | 0 | 0 |
 # | just outside | 0.206 | 1.1e-03 | 2.2e-04 | 2.2e-04 | 2 | None |
 # | far outside | 0.011 | 6.0e-04 | 7.5e-04 | 7.5e-04 | 6 | None |
 # | above | 0.044 | 1.4e-03 | 5.6e-04 | 5.6e-04 | 2 | None |
