@@ -95,7 +95,7 @@ def _rot(axis: int, angle: float) -> np.ndarray:
 
 
 #: the EE orientation at reset: the approach axis (TCP z) along world +x, TCP y up
-R0 = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]]) @ _rot(2, np.pi)
+R0 = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
 #: the in-hand camera: 6 cm beside the fingers, 8 cm behind the TCP, tilted 0.2 rad towards the fingers,
 #: 128 x 96 px with a 55 deg vertical field of view
 _F = 48.0 / np.tan(np.radians(27.5))
