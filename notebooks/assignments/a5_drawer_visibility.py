@@ -16,7 +16,7 @@
 # that the handle is in the camera's field of view: `w_cam` is an **active
 # interconnection** (eq. 2) and `p_visible` its **regime input**. While the handle is out
 # of view, a bearing would tell the robot nothing, so moving the camera *within* the
-# regime does not reduce the handle's uncertainty; what remains is the gradient through
+# regime hardly reduces the handle's uncertainty; what remains is the gradient through
 # the regime input, `a_ee → x_ee → p_visible → w_cam → Σ_drawer`: turn the camera
 # towards the handle. That path is the **visibility** sub-behaviour of §V-B, a subgoal
 # nobody programmed. It exists only if `p_visible` has a gradient where the handle is
