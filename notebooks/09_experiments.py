@@ -236,10 +236,14 @@ for r in rows_b:
           f"{m.baseline_deg:.0f}° | trace Σ_drawer fell {m.trace_fall:.1f}x by the grasp")
 
 # %% [markdown]
-# A wide baseline with few or no perceiving ticks means that the approach itself moved
-# the camera enough: it rides 6 cm beside the fingers and turns with the hand, so the
-# handle is seen from changing directions on the way in. The `reduced` ablation cannot
-# choose to look; where it does as well, the task did not need the choice.
+# How to read it: perceiving ticks before the grasp mean that the robot chose to move for
+# information; the `reduced` ablation cannot make that choice (its share is 0 by
+# construction), so its baseline comes from the approach alone: the camera rides 6 cm
+# beside the fingers and turns with the hand, so the handle is seen from changing
+# directions on the way in. A decision values a viewpoint by what looking from it for
+# about a second would tell (`DrawerParams.view_ticks`); valued by one tick alone, the
+# view-change paths are too weak to win. Two trials per controller show the mechanism,
+# not a rate: the committed `bearing` results below count 20.
 
 # %% [markdown]
 # ## Results of full-size runs
@@ -285,30 +289,22 @@ if "fig5" in saved:
 # %% [markdown]
 # ## The full-size commands
 #
-# `--out` into `data/drawer/eval/NAME` replaces the results above; `--log-every 25`
-# keeps every 25th tick in the per-trial logs (`trials/`, which need not be kept). A
-# trial takes a few seconds of CPU (a failing one runs to the 30 s limit), so the first
-# command, 1200 trials, takes about an hour on 2 cores; `--workers` sets the processes,
-# `--dask tcp://HOST:PORT` sends the trials to a Dask cluster.
+# These wrote the committed results; `--out` into `data/drawer/eval/NAME` replaces them.
+# `--log-every 25` keeps every 25th tick in the per-trial logs (`trials/`, which need
+# not be kept; the bearing table's pre-grasp metrics need every tick). A trial takes a
+# few seconds of CPU (a failing one, and every planner trial, runs longer), so the first
+# command, 240 trials, takes about 30 minutes on 2 cores; raise `--trials` for tighter
+# intervals, `--workers` sets the processes, `--dask tcp://HOST:PORT` sends the trials to
+# a Dask cluster.
 #
 #     python -m aicon_lite.drawer evaluate --controllers aicon state-space belief-space \
 #         --conditions nominal uncertain light-disturbance heavy-disturbance \
-#         --trials 100 --seed 0 --log-every 25 --out data/drawer/eval/fig5
+#         --trials 20 --seed 0 --out data/drawer/eval/fig5
 #     python -m aicon_lite.drawer evaluate --controllers aicon aicon-sum aicon-reduced \
 #         --conditions start-left start-right start-up task-open10 task-open30 task-close \
-#         --trials 20 --seed 0 --log-every 25 --out data/drawer/eval/fig6
-#     python -m aicon_lite.drawer evaluate --controllers aicon aicon-sum aicon-reduced \
-#         --conditions uncertain heavy-disturbance \
-#         --trials 100 --seed 0 --log-every 25 --out data/drawer/eval/fig6-info
-#     python -m aicon_lite.drawer evaluate --controllers aicon-plain aicon-sum-plain \
-#         --conditions start-left start-right start-up task-open10 task-open30 task-close \
-#         --trials 20 --seed 0 --log-every 25 --out data/drawer/eval/fig6-plain
-#     python -m aicon_lite.drawer evaluate --controllers aicon-plain aicon-sum-plain \
-#         --conditions nominal uncertain heavy-disturbance \
-#         --trials 100 --seed 0 --log-every 25 --out data/drawer/eval/fig6-plain-info
-#     python -m aicon_lite.drawer evaluate --controllers aicon state-space belief-space \
-#         --conditions workspace workspace-uncertain workspace-disturbed \
-#         --trials 100 --seed 0 --log-every 25 --out data/drawer/eval/workspace
-#     python -m aicon_lite.drawer evaluate --controllers aicon aicon-reduced \
-#         --conditions bearing-uncertain --trials 100 --seed 0 --log-every 25 \
-#         --out data/drawer/eval/bearing
+#         --trials 5 --seed 0 --out data/drawer/eval/fig6
+#     python -m aicon_lite.drawer evaluate --controllers aicon aicon-reduced aicon-sum state-space \
+#         belief-space --conditions workspace workspace-uncertain workspace-disturbed \
+#         --trials 10 --seed 1000 --out data/drawer/eval/workspace
+#     python -m aicon_lite.drawer evaluate --controllers aicon aicon-reduced aicon-sum state-space \
+#         belief-space --conditions bearing-uncertain --trials 20 --seed 0 --out data/drawer/eval/bearing
