@@ -42,7 +42,8 @@ extensions = [
 #: listed here is documented (and must import cleanly and have valid docstring markup).
 #: Command-line entry points (``__main__``) are left out everywhere: their options are
 #: in the README.
-API_PACKAGES = ["aicon_lite.core", "aicon_lite.blocksworld", "aicon_lite.drawer"]
+API_PACKAGES = ["aicon_lite.core", "aicon_lite.blocksworld", "aicon_lite.drawer", "aicon_lite.drawer.aicon",
+                "aicon_lite.drawer.figures"]
 API_EXCLUDE: dict[str, str] = {}
 aicon_api_packages, aicon_api_exclude = API_PACKAGES, API_EXCLUDE
 

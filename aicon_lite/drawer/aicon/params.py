@@ -20,8 +20,8 @@ class DrawerParams(NamedTuple):
 
     # -- world: control period and operating caps (the action is in units of the caps)
     dt: float = limits.CONTROL_DT          #: s, one control tick
-    v_max: float = limits.CAPS.v           #: m/s, linear cap (a_ee[:3] = 1)
-    w_max: float = limits.CAPS.w           #: rad/s, angular cap (a_ee[3:] = 1)
+    v_max: float = limits.CAPS.v           #: m/s, linear cap (``a_ee[:3] = 1``)
+    w_max: float = limits.CAPS.w           #: rad/s, angular cap (``a_ee[3:] = 1``)
     hand_rate: float = limits.CAPS.hand    #: 1/s, hand opening rate for a_hand = 1
 
     # -- the object and the hand
