@@ -14,6 +14,7 @@ import os
 import subprocess
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import NamedTuple
 
@@ -66,9 +67,12 @@ class NotebookRuns:
         return self.runs[nb]
 
     def all(self, notebooks) -> Path:
-        """Run every notebook not run yet; the folder of executed copies."""
-        for nb in notebooks:
-            self.run(nb)
+        """Run every notebook not run yet, ``AICON_NB_WORKERS`` (default 2) at a time, the
+        later (heavier) ones of the series first; the folder of executed copies."""
+        pending = [nb for nb in notebooks if nb not in self.runs][::-1]
+        workers = max(1, int(os.environ.get("AICON_NB_WORKERS", "2")))
+        with ThreadPoolExecutor(max_workers=workers) as pool:   # each run is a subprocess
+            list(pool.map(self.run, pending))
         return self.out
 
 

@@ -270,9 +270,9 @@ def test_relative_references_read_as_python_reads_them():
     tools = _book_tools()
     lines = ["one tick of the network (:mod:`.network`), see :func:`.step_scale` and :class:`.Nowhere`,",
              ":func:`aicon_lite.core.select.descend` stays."]
-    tools.relative_references(None, "module", "aicon_lite.drawer.controller", None, {}, lines)
-    assert lines == ["one tick of the network (:mod:`~aicon_lite.drawer.network`), see "
-                     ":func:`~aicon_lite.drawer.controller.step_scale` and :class:`.Nowhere`,",
+    tools.relative_references(None, "module", "aicon_lite.drawer.aicon.controller", None, {}, lines)
+    assert lines == ["one tick of the network (:mod:`~aicon_lite.drawer.aicon.network`), see "
+                     ":func:`~aicon_lite.drawer.aicon.controller.step_scale` and :class:`.Nowhere`,",
                      ":func:`aicon_lite.core.select.descend` stays."]
     field = ["Alias for field number 3"]
     tools.relative_references(None, "attribute", "aicon_lite.core.select.Selection.norm", None, {}, field)
