@@ -23,7 +23,7 @@ import numpy as np
 from .aicon.controller import prior_belief
 from .controllers import Controller, make_controller
 from .env import DrawerEnv
-from .render import VideoWriter, side_by_side
+from .render import VideoWriter, side_by_side, with_caption
 from .runlog import SETTLE, SUCCESS_TOL, RunLog, motion_metrics
 from .scenario import Scenario
 
@@ -60,6 +60,7 @@ def run_episode(controller: str | Controller, scenario: Scenario, seed: int = 0,
     limit = float(time_limit if time_limit is not None else sc.time_limit)
     log = RunLog(cname, scenario.name, int(seed), path_labels=list(ctrl.path_labels()))
     writer = VideoWriter(video, fps=1.0 / (env.dt * render_every)) if video else None
+    caption = path_caption(ctrl) if video else None
     settled_since = None
     stop, reason = Stop.TIME_LIMIT, f"time limit {limit:.0f} s reached"
     t0 = time.perf_counter()
@@ -96,7 +97,8 @@ def run_episode(controller: str | Controller, scenario: Scenario, seed: int = 0,
             obs, info = env.step(d.a_ee, d.a_hand)
             if writer is not None and k % render_every == 0:
                 frame = env.render_overview(480, 360)
-                writer.append(side_by_side(frame, obs.image) if obs.image is not None else frame)
+                frame = side_by_side(frame, obs.image) if obs.image is not None else frame
+                writer.append(with_caption(frame, *caption(d.path)))
             if abs(info.drawer_q - target) <= SUCCESS_TOL:
                 settled_since = obs.t if settled_since is None else settled_since
                 if obs.t - settled_since >= SETTLE:
@@ -121,6 +123,26 @@ def run_episode(controller: str | Controller, scenario: Scenario, seed: int = 0,
         log.meta["gradients"] = {"align_sum_median": float(np.median(align)),
                                  "align_sum_below_0.9": float(np.mean(np.asarray(align) < 0.9))}
     return log
+
+
+def path_caption(ctrl):
+    """``path -> (text, colour)`` for the video's caption: the winning path's sub-behaviour for an
+    AICON controller (its colour as in the figures), else the controller's own step label."""
+    labels = list(ctrl.path_labels())
+    net = getattr(getattr(ctrl, "d", None), "net", None)
+    if net is not None:
+        from .aicon.behaviours import BEHAVIOUR_COLORS, label_behaviours
+        names = label_behaviours(labels, net)
+
+        def caption(path: int) -> tuple[str, str]:
+            b = "sum" if path < 0 else names[path]
+            return (f"{ctrl.name}: steepest path = {b}" if b != "sum" else f"{ctrl.name}: sum of all paths",
+                    BEHAVIOUR_COLORS.get(b, "#868E96"))
+    else:
+        def caption(path: int) -> tuple[str, str]:
+            return (f"{getattr(ctrl, 'name', 'controller')}: {labels[path] if 0 <= path < len(labels) else ''}",
+                    "#868E96")
+    return caption
 
 
 def _axis(x_kin) -> list:

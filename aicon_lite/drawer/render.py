@@ -17,6 +17,7 @@ Python code between fork and exec, so nothing warns.
 """
 from __future__ import annotations
 
+import functools
 import os
 import subprocess
 import tempfile
@@ -110,6 +111,30 @@ def side_by_side(overview: np.ndarray, sensor: np.ndarray) -> np.ndarray:
     out[0:2, W - bw - 4:W] = 255
     out[2 + bh:4 + bh, W - bw - 4:W] = 255
     return out
+
+
+@functools.lru_cache(maxsize=64)
+def caption_strip(text: str, color: str, width: int, height: int = 28) -> np.ndarray:
+    """A ``(height, width, 3)`` uint8 strip: a colour swatch and ``text`` on white (cached per text,
+    so that a video pays for the few distinct captions once)."""
+    import matplotlib
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width / 100, height / 100), dpi=100)
+    FigureCanvasAgg(fig)
+    fig.patch.set_facecolor("white")
+    fig.patches.append(matplotlib.patches.Rectangle((0.0, 0.0), 0.02, 1.0, transform=fig.transFigure,
+                                                   facecolor=color, figure=fig))
+    fig.text(0.035, 0.5, text, va="center", ha="left", fontsize=height * 0.4, color="#212529")
+    fig.canvas.draw()
+    return np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
+
+
+def with_caption(frame: np.ndarray, text: str, color: str = "#868E96") -> np.ndarray:
+    """``frame`` with :func:`caption_strip` below it (the video's "which path is steepest now")."""
+    strip = caption_strip(text, color, frame.shape[1])
+    return np.concatenate([frame, strip[:, :frame.shape[1]]], axis=0)
 
 
 #: seconds ffmpeg may take to finish the file after the last frame, per frame written (and at least 60 s)
