@@ -550,3 +550,16 @@ def test_cli_scripted_and_bench(capsys):
     assert main(["bench", "--steps", "10", "--ticks", "20", "--json"]) == 0
     r = json.loads(capsys.readouterr().out)
     assert r["real_time_factor_with_camera"] > 0 and r["physics_steps_per_s"] > 0
+
+
+def test_video_caption_names_the_steepest_behaviour_in_its_colour():
+    """The episode video's caption: the frame keeps its pixels, a strip below carries the colour swatch."""
+    from aicon_lite.drawer.aicon.behaviours import BEHAVIOUR_COLORS
+    from aicon_lite.drawer.render import caption_strip, with_caption
+    frame = np.full((120, 160, 3), 7, np.uint8)
+    out = with_caption(frame, "aicon: steepest path = grasp", BEHAVIOUR_COLORS["grasp"])
+    assert out.shape == (148, 160, 3) and np.array_equal(out[:120], frame)
+    swatch = out[130:140, 0:2].reshape(-1, 3).mean(axis=0)
+    want = np.array([int(BEHAVIOUR_COLORS["grasp"][i:i + 2], 16) for i in (1, 3, 5)])
+    np.testing.assert_allclose(swatch, want, atol=12)
+    assert caption_strip("a", "#000000", 160) is caption_strip("a", "#000000", 160)   # cached per caption
