@@ -90,7 +90,8 @@ print(B.describe_run(log))
 print("reason:", log.reason)
 
 # %% [markdown]
-# The video: the overview with the in-hand camera in the corner, every third tick.
+# The video: the overview with the in-hand camera in the corner, every third tick; the
+# caption under it names the steepest path's sub-behaviour at that moment, in its colour.
 
 # %% tags=["nbval-ignore-output"]
 video = next(iter(sorted(out_dir.glob("run.*"))))
