@@ -2,9 +2,10 @@
 
 One short AICON episode in the MuJoCo drawer world, writes
 
-* ``drawer_aicon.mp4``: the overview camera next to the in-hand camera (every 3rd tick,
+* ``drawer_aicon.mp4``: the overview camera next to the in-hand camera, captioned with the steepest
+  path's sub-behaviour (every 3rd tick,
   every 6th in fast mode);
-* ``drawer_network.png``: the fig. 3 network with the path that won most often in the
+* ``drawer_network.png``: the fig. 4 network with the path that won most often in the
   episode drawn thick (and a second panel with the path that won last);
 
 and prints the path timeline (which steepest path won, from when to when) and success.
