@@ -9,23 +9,10 @@ is the session's ``notebook_runs`` fixture (``tests/conftest.py``): its executed
 is what the stderr check reads and what the HTML book renders.
 """
 
-import importlib.util
-from pathlib import Path
-
 import pytest
+from conftest import NB, load_build
 
-ROOT = Path(__file__).resolve().parents[1]
-NB = ROOT / "notebooks"
-
-
-def _build():
-    spec = importlib.util.spec_from_file_location("notebooks_build", NB / "build.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-build = _build()
+build = load_build()
 SERIES = [p.with_suffix(".ipynb") for p in build.series()]
 
 
