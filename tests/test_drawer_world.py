@@ -303,19 +303,25 @@ def _look(pos, target, roll):
     return R @ np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
 
 
+def _random_views(hp, n, dist, az, el, roll, seed=1):
+    """``n`` camera poses ``(distance, pos, R)`` around the handle at ``hp``: distance, azimuth, elevation and
+    roll drawn uniformly from the given ranges, looking at a point 10 cm (std) around the handle."""
+    rng = np.random.default_rng(seed)
+    for _ in range(n):
+        d, a, e = rng.uniform(*dist), rng.uniform(*az), rng.uniform(*el)
+        pos = hp + d * np.array([-math.cos(e) * math.cos(a), math.cos(e) * math.sin(a), math.sin(e)])
+        yield d, pos, _look(pos, hp + rng.normal(0, 0.1, 3), rng.uniform(*roll))
+
+
 def test_detector_matches_ground_truth_projection(env):
     _, info = env.reset(0)
     cam, hp, hR = env.camera, info.handle_pos, info.handle_rot
-    rng = np.random.default_rng(1)
     ends = [hp + hR[:, 1] * s * (HANDLE_HALF_LENGTH + HANDLE_RADIUS) + hR @ np.array(o)
             for s in (-1, 1) for o in [(0, 0, HANDLE_RADIUS), (0, 0, -HANDLE_RADIUS)]]
     along = [hp + hR[:, 1] * t + hR @ np.array(o) for t in np.linspace(-0.085, 0.085, 35)
              for o in [(0, 0, 0.012), (0, 0, -0.012), (0.012, 0, 0), (-0.012, 0, 0)]]
     errors, out_of_view = [], 0
-    for _ in range(150):
-        d, az, el = rng.uniform(0.2, 0.8), rng.uniform(-0.9, 0.9), rng.uniform(-0.6, 0.7)
-        pos = hp + d * np.array([-math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
-        R = _look(pos, hp + rng.normal(0, 0.1, 3), rng.uniform(-0.5, 0.5))
+    for d, pos, R in _random_views(hp, 150, (0.2, 0.8), (-0.9, 0.9), (-0.6, 0.7), (-0.5, 0.5)):
         img, pix, visible = env.render_probe(pos, R)
         det = detect_handle(img, cam)
         fully_in = all(cam.in_image(cam.project(R.T @ (e - pos)), 1.0) for e in ends)
@@ -360,12 +366,8 @@ def test_the_networks_bar_view_matches_the_detector_on_rendered_views(env):
     """
     _, info = env.reset(0)
     cam, hp, axis = env.camera, info.handle_pos, info.drawer_axis
-    rng = np.random.default_rng(1)
     full, cut = [], []
-    for _ in range(150):
-        d, az, el = rng.uniform(0.2, 0.6), rng.uniform(-0.8, 0.8), rng.uniform(-0.5, 0.6)
-        pos = hp + d * np.array([-math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
-        R = _look(pos, hp + rng.normal(0, 0.1, 3), rng.uniform(-0.3, 0.3))
+    for d, pos, R in _random_views(hp, 150, (0.2, 0.6), (-0.8, 0.8), (-0.5, 0.6), (-0.3, 0.3)):
         img, _, visible = env.render_probe(pos, R)
         det = detect_handle(img, cam)
         if not (det.detected and visible):
