@@ -536,8 +536,8 @@ def test_video_is_written_without_a_fork_warning(tmp_path):
                 w.append(np.full((61, 81, 3), 8 * k, np.uint8))
     assert not [str(c.message) for c in caught if "fork" in str(c.message)]
     assert w.path == tmp_path / "v.mp4"
-    frames, seconds = imageio_ffmpeg.count_frames_and_secs(str(w.path))
-    assert frames == 30 and abs(seconds - 1.5) < 0.06, (frames, seconds)
+    frames, duration = imageio_ffmpeg.count_frames_and_secs(str(w.path))   # the file's length, not wall time
+    assert frames == 30 and abs(duration - 1.5) < 0.06, (frames, duration)
     with pytest.raises(ValueError, match="same size"), VideoWriter(tmp_path / "bad.mp4") as bad:
         bad.append(np.zeros((60, 80, 3), np.uint8))
         bad.append(np.zeros((60, 82, 3), np.uint8))
