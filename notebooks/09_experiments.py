@@ -223,17 +223,18 @@ plt.show()
 # In `bearing-uncertain` the camera gives only the direction of the handle's centroid,
 # and the prior is wide along the line of sight: one view does not fix the depth, two
 # views from different directions do. `behaviours.perception_metrics` reads a trial's
-# log (every tick here): the share of pre-grasp ticks in which a view-change or
-# visibility path won, and the largest angle between the camera rays of the detections
-# before the grasp (the triangulation baseline).
+# log (every tick here) and `evaluate` puts its figures into the trial's row: the share
+# of pre-grasp ticks in which a view-change or visibility path won, and the largest
+# angle between the camera rays of the detections before the grasp (the triangulation
+# baseline).
 
 # %%
-rows_b, dir_b = run(["aicon", "aicon-reduced"], ["bearing-uncertain"], log_every=1)
-for r in rows_b:
-    m = B.perception_metrics(RunLog.load(dir_b / "trials" / f"{r['controller']}__bearing-uncertain__{r['seed']}.json"))
+rows_b, _ = run(["aicon", "aicon-reduced"], ["bearing-uncertain"], log_every=1)
+for r in rows_b:   # evaluate puts each trial's perception_metrics into its row (the ip_* fields)
+    perceiving = r["ip_view_change_share"] + r["ip_visibility_share"]
     print(f"{r['controller']:14s} seed {r['seed']}: {'success' if r['success'] else 'FAILED '} | "
-          f"perceiving paths won {m.perceiving_share:.0%} of {m.pre_grasp_ticks} pre-grasp ticks | baseline "
-          f"{m.baseline_deg:.0f}° | trace Σ_drawer fell {m.trace_fall:.1f}x by the grasp")
+          f"perceiving paths won {perceiving:.0%} of {r['ip_pre_grasp_ticks']} pre-grasp ticks | baseline "
+          f"{r['ip_baseline_deg']:.0f}° | trace Σ_drawer fell {r['ip_trace_fall']:.1f}x by the grasp")
 
 # %% [markdown]
 # How to read it: perceiving ticks before the grasp mean that the robot chose to move for

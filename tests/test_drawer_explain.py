@@ -25,6 +25,7 @@ from aicon_lite.drawer.figures import results as FR  # noqa: E402
 from aicon_lite.drawer.figures import runs as RU  # noqa: E402
 from aicon_lite.drawer.plots import controller_color  # noqa: E402
 from aicon_lite.drawer.runlog import RunLog  # noqa: E402
+from aicon_lite.drawer.summary import summary_table  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -267,6 +268,15 @@ def test_perception_metrics_on_a_log_with_known_answers(net):
     assert not calm.heavy and calm.regrasped is None and calm.seen_before_regrasp is None
     with pytest.raises(ValueError, match="no ticks"):
         B.perception_metrics(RunLog("aicon", "nominal", 0), net)
+    # the evaluation row carries them (a planner's log, without the estimator, carries none), and the summary
+    # counts the trials in which a view-change path won before the grasp
+    row = B.perception_row(log, net)
+    assert row == {f"ip_{k}": getattr(m, k) for k in B.ROW_METRICS}
+    assert B.perception_row(RunLog("state-space", "nominal", 0), net) == {}
+    base = {"controller": "aicon", "condition": "c", "success": True, "t_end": 1.0, "reason": ""}
+    calm_row = B.perception_row(_log(net, pre[:4], det_ray=[_ray(0)] * 4), net)       # approach only, no grasp
+    text = summary_table([dict(base, seed=0, **row), dict(base, seed=1, **calm_row)])
+    assert "| aicon | c | 1/2 trials | 15% | 20 | 100.0x |" in text, text
 
 
 # ------------------------------------------------------------------ a real run: the log and fig. 3

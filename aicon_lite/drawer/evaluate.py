@@ -16,6 +16,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from .aicon.behaviours import perception_row
 from .conditions import condition_label, condition_scenario
 from .controllers import CONTROLLER_NAMES
 from .env import DrawerEnv
@@ -46,6 +47,7 @@ def trial(job: tuple) -> dict:
     except Exception as e:  # noqa: BLE001 - a crash is a logged failure, not a lost trial
         log = RunLog(controller, sc.name, seed, success=False, reason=f"failed: exception {type(e).__name__}: {e}")
     s = log.summary()
+    s.update(perception_row(log))
     s["condition"] = label
     if out_dir:
         log.meta["condition"] = label

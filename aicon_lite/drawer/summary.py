@@ -62,6 +62,7 @@ def summary_table(rows) -> str:
         al = cell(rs, "align_sum_below_0.9", "{:.1%} of ticks")
         lines.append(f"| {c} | {cond} | {len(rs)} | {k / len(rs):.0%} | [{lo:.2f}, {hi:.2f}] | {t:.1f} | {pl:.2f} "
                      f"| {j:.2f} | {jh} | {jp} | {jr} | {jw} | {jg} | {ja} |" + (f" {al} |" if align else ""))
+    lines += perception_lines(groups)
     fails = [r for r in rows if not r["success"]]
     if fails:
         lines.append("")
@@ -69,3 +70,32 @@ def summary_table(rows) -> str:
         for r in fails:
             lines.append(f"- {r['controller']} / {r['condition']} / seed {r['seed']}: {r['reason']}")
     return "\n".join(lines)
+
+
+def _median(xs) -> float:
+    """Median over the defined values (NaN where none is: a share with no pre-grasp tick, no grasp)."""
+    a = np.asarray(xs, float)
+    a = a[~np.isnan(a)]
+    return float(np.median(a)) if a.size else float("nan")
+
+
+def perception_lines(groups: dict) -> list[str]:
+    """A second table, for the (controller, condition) cells whose rows carry the pre-grasp
+    metrics of :func:`aicon_lite.drawer.aicon.behaviours.perception_row`: in how many trials a
+    view-change path won before the first grasp, and medians of its share of those ticks, of the
+    triangulation baseline and of the fall of ``tr Sigma_drawer`` by the grasp."""
+    cells = {key: rs for key, rs in sorted(groups.items()) if any("ip_baseline_deg" in r for r in rs)}
+    if not cells:
+        return []
+    out = ["", "Before the first grasp (`behaviours.perception_metrics` of each trial's log):", "",
+           "| controller | condition | view change won | median share of pre-grasp ticks | median baseline ° "
+           "| median tr Σ fall |", "|---|---|---|---|---|---|"]
+    for (c, cond), rs in cells.items():
+        rs = [r for r in rs if "ip_baseline_deg" in r]
+        vc = np.array([r["ip_view_change_share"] for r in rs], float)
+        med = {k: _median([r[k] for r in rs]) for k in ("ip_baseline_deg", "ip_trace_fall")}
+        won = int(np.sum(vc > 0))
+        out.append(f"| {c} | {cond} | {won}/{len(rs)} trials | {_median(vc):.0%} | {med['ip_baseline_deg']:.0f} "
+                   f"| {med['ip_trace_fall']:.1f}x |")
+    return out
+

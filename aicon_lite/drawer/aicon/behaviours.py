@@ -274,3 +274,18 @@ def perception_metrics(log, net=None) -> PerceptionMetrics:
         baseline_deg=math.degrees(max_ray_angle(rays)), trace_start=float(tr[0]), trace_at_grasp=tr_g,
         trace_fall=float(tr[0] / tr_g) if kg is not None and tr_g > 0 else float("nan"),
         heavy=kh is not None, regrasped=regrasped, seen_before_regrasp=seen)
+
+
+#: the :class:`PerceptionMetrics` fields an evaluation row carries (prefixed ``ip_``)
+ROW_METRICS = ("pre_grasp_ticks", "view_change_share", "visibility_share", "views", "baseline_deg", "trace_fall")
+
+
+def perception_row(log, net=None) -> dict:
+    """:func:`perception_metrics` of an AICON run log as flat ``ip_*`` fields of its evaluation row;
+    ``{}`` for a log without the estimator's fields (a planner's) or with paths of another network."""
+    try:
+        m = perception_metrics(log, net)
+    except ValueError:
+        return {}
+    return {f"ip_{k}": getattr(m, k) for k in ROW_METRICS}
+
